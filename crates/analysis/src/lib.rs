@@ -1,0 +1,1 @@
+//! Analyses: Umberger 2010 metabolics, joint reaction loads, strap interaction forces.

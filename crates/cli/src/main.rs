@@ -1,0 +1,5 @@
+//! The exoloop command-line tool.
+
+fn main() {
+    println!("exoloop");
+}

@@ -1,0 +1,1 @@
+//! Muscle command generation: tracking inverse dynamics, static optimisation, activation-dynamics inversion.

@@ -1,0 +1,1 @@
+//! Exosuit hardware: cables between straps, device controllers, actuator allocation.

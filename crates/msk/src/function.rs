@@ -1,0 +1,1 @@
+//! 1-D functions of OpenSim models (Constant, LinearFunction, SimmSpline, ...).

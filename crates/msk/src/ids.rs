@@ -1,0 +1,1 @@
+//! Typed ids of model elements.

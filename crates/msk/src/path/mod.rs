@@ -1,0 +1,3 @@
+//! Geometry paths: length, speed, moment arms and force transmission with wrapping.
+
+pub mod wrap;

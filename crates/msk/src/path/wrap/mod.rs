@@ -1,0 +1,1 @@
+//! Wrap surfaces (cylinder, ellipsoid, sphere) as OpenSim computes them.

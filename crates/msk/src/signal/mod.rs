@@ -1,0 +1,1 @@
+//! Signal processing for motions: quintic interpolating splines, Butterworth low-pass, padding.

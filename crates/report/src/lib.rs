@@ -1,0 +1,1 @@
+//! Writers and readable reports (CSV, .sto, figures, HTML) from results.

@@ -1,0 +1,1 @@
+//! Closed-loop orchestration, scenarios and the paper's study.
