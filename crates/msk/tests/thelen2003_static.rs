@@ -193,3 +193,111 @@ fn arm26_equilibrium_matches_opensim() {
         );
     }
 }
+
+fn reference(name: &str) -> Option<Table> {
+    let Some(shared) = shared_dir() else {
+        eprintln!("SKIPPED: ../shared not found");
+        return None;
+    };
+    let path = shared.join("reference/opensim").join(name);
+    if !path.is_file() {
+        eprintln!("SKIPPED: {} not found", path.display());
+        return None;
+    }
+    Some(read_csv(&path))
+}
+
+#[test]
+fn initial_state_of_forward_runs_is_the_equilibrium() {
+    // forward runs start from equilibrium at q = 0, u = 0, a = 0.05 (path lengths from the
+    // geometry table's first row)
+    let (Some(geo), Some(fa), Some(fb)) = (
+        reference("geometry_shoulder0.csv"),
+        reference("forward_a.csv"),
+        reference("forward_b.csv"),
+    ) else {
+        return;
+    };
+    assert_eq!(geo.rows[0][geo.col("r_elbow_flex")], 0.0);
+    let (mut worst_l, mut worst_f) = (0.0f64, 0.0f64);
+    for (mi, (name, ..)) in ARM26.iter().enumerate() {
+        let m = Thelen2003::new(arm26_params(mi)).expect("valid");
+        let l_mt = geo.rows[0][geo.col(&format!("{name}_length"))];
+        let eq = m.equilibrate(l_mt, 0.0, 0.05).expect("equilibrium");
+        for t in [&fa, &fb] {
+            let l_ref = t.rows[0][t.col(&format!("{name}_fiber_length"))];
+            let f_ref = t.rows[0][t.col(&format!("{name}_tendon_force"))];
+            let (dl, df) = (
+                (eq.fiber_length_m - l_ref).abs(),
+                (eq.tendon_force_n - f_ref).abs(),
+            );
+            assert!(
+                dl < 1e-9 * l_ref,
+                "{name}: fibre length {} vs {l_ref}",
+                eq.fiber_length_m
+            );
+            assert!(
+                df < 1e-9 * m.params().max_isometric_force_n,
+                "{name}: tendon force {} vs {f_ref}",
+                eq.tendon_force_n
+            );
+            worst_l = worst_l.max(dl);
+            worst_f = worst_f.max(df);
+        }
+    }
+    eprintln!(
+        "forward initial equilibrium: worst fibre length {worst_l:.3e} m, tendon force {worst_f:.3e} N"
+    );
+}
+
+#[test]
+fn activation_dynamics_match_forward_runs() {
+    // activation dynamics do not depend on the mechanics: integrate them alone (classical RK4,
+    // fine fixed step) from the default 0.05 and compare OpenSim's clamped activation output
+    for file in ["forward_a.csv", "forward_b.csv"] {
+        let Some(t) = reference(file) else {
+            return;
+        };
+        let time = t.col("time");
+        let mut worst = 0.0f64;
+        for (mi, (name, ..)) in ARM26.iter().enumerate() {
+            let m = Thelen2003::new(arm26_params(mi)).expect("valid");
+            let u = t.rows[0][t.col(&format!("{name}_excitation"))];
+            let ac = t.col(&format!("{name}_activation"));
+            let dt = 1e-5;
+            let (mut a, mut now) = (0.05f64, 0.0f64);
+            for row in &t.rows {
+                assert_eq!(
+                    row[t.col(&format!("{name}_excitation"))],
+                    u,
+                    "constant excitation"
+                );
+                let n = ((row[time] - now) / dt).round() as usize;
+                for _ in 0..n {
+                    let k1 = m.activation_derivative(a, u);
+                    let k2 = m.activation_derivative(a + 0.5 * dt * k1, u);
+                    let k3 = m.activation_derivative(a + 0.5 * dt * k2, u);
+                    let k4 = m.activation_derivative(a + dt * k3, u);
+                    a += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+                }
+                now = row[time];
+                let dev = (m.clamp_activation(a) - row[ac]).abs();
+                assert!(
+                    dev < 1e-7,
+                    "{file} {name} t={now}: {} vs {}",
+                    m.clamp_activation(a),
+                    row[ac]
+                );
+                worst = worst.max(dev);
+            }
+            if u == 0.0 {
+                // the raw state keeps falling below a_min (spec §6): about -0.10 at t = 1 s
+                assert!(
+                    (a + 0.10).abs() < 0.01,
+                    "{name}: raw activation {a} at t = 1 s"
+                );
+            }
+        }
+        eprintln!("{file}: worst activation deviation {worst:.3e}");
+    }
+}
