@@ -126,11 +126,7 @@ impl UmbergerMuscleParams {
     pub fn muscle_mass_kg(&self, max_isometric_force_n: f64, optimal_fiber_length_m: f64) -> f64 {
         match self.provided_muscle_mass_kg {
             Some(m) => m,
-            None => {
-                max_isometric_force_n / self.specific_tension_pa
-                    * self.density_kg_per_m3
-                    * optimal_fiber_length_m
-            }
+            None => max_isometric_force_n / self.specific_tension_pa * self.density_kg_per_m3 * optimal_fiber_length_m,
         }
     }
 }
@@ -190,24 +186,12 @@ pub struct RawMetabolicComponents {
 /// Basal rate `Ḃ = c·M^e`, W, or 0 if `basal_rate_on` is false; `body_mass_kg` is the whole
 /// model's mass.
 pub fn basal_rate_w(settings: &UmbergerSettings, body_mass_kg: f64) -> f64 {
-    if settings.basal_rate_on {
-        settings.basal_coefficient * body_mass_kg.powf(settings.basal_exponent)
-    } else {
-        0.0
-    }
+    if settings.basal_rate_on { settings.basal_coefficient * body_mass_kg.powf(settings.basal_exponent) } else { 0.0 }
 }
 
 /// Whole-body rate `Ḃ + Σ Ė_m`, W.
-pub fn whole_body_rate_w(
-    settings: &UmbergerSettings,
-    body_mass_kg: f64,
-    muscles: &[MuscleMetabolicRates],
-) -> f64 {
-    muscles
-        .iter()
-        .fold(basal_rate_w(settings, body_mass_kg), |acc, m| {
-            acc + m.total_w
-        })
+pub fn whole_body_rate_w(settings: &UmbergerSettings, body_mass_kg: f64, muscles: &[MuscleMetabolicRates]) -> f64 {
+    muscles.iter().fold(basal_rate_w(settings, body_mass_kg), |acc, m| acc + m.total_w)
 }
 
 /// Fraction r of slow-twitch fibres recruited at (scaled) excitation u.
@@ -269,11 +253,7 @@ pub fn muscle_rates(
         let vmax_st = inputs.max_contraction_velocity / 2.5;
         let alpha_ft = 153.0 / vmax_ft;
         let alpha_st = 100.0 / vmax_st;
-        let alpha_l = if s.include_negative_mechanical_work {
-            4.0 * alpha_st
-        } else {
-            0.3 * alpha_st
-        };
+        let alpha_l = if s.include_negative_mechanical_work { 4.0 * alpha_st } else { 0.3 * alpha_st };
         sl = if v_norm <= 0.0 {
             // the 100 W/kg cap is on the slow-twitch term only
             let s_st = (-alpha_st * v_norm).min(100.0);
@@ -302,20 +282,13 @@ pub fn muscle_rates(
         sl -= am + sl + w;
     }
 
-    let am_in = if s.activation_maintenance_rate_on {
-        am
-    } else {
-        0.0
-    };
+    let am_in = if s.activation_maintenance_rate_on { am } else { 0.0 };
     let mut sl_in = if s.shortening_rate_on { sl } else { 0.0 };
     let w_in = if s.mechanical_work_rate_on { w } else { 0.0 };
 
     // Umberger 2003 p. 104: at least 1 W/kg of heat per muscle
     let mut heat = am_in + sl_in;
-    if s.enforce_minimum_heat_rate_per_muscle
-        && s.activation_maintenance_rate_on
-        && s.shortening_rate_on
-        && heat < 1.0
+    if s.enforce_minimum_heat_rate_per_muscle && s.activation_maintenance_rate_on && s.shortening_rate_on && heat < 1.0
     {
         heat = 1.0;
         sl_in = 1.0 - am_in;

@@ -6,8 +6,8 @@
 //! Literals with many digits come from an independent Python transcription of the spec.
 
 use exo_analysis::metabolics::{
-    MetabolicInputs, MetabolicTerm, UmbergerMuscleParams, UmbergerSettings, basal_rate_w,
-    muscle_rates, raw_components, slow_twitch_fraction, whole_body_rate_w,
+    MetabolicInputs, MetabolicTerm, UmbergerMuscleParams, UmbergerSettings, basal_rate_w, muscle_rates, raw_components,
+    slow_twitch_fraction, whole_body_rate_w,
 };
 
 const MASS: f64 = 0.33910400000000007;
@@ -27,25 +27,13 @@ fn base() -> MetabolicInputs {
 
 fn close(got: f64, want: f64, what: &str) {
     let tol = 1e-12 * want.abs().max(1.0);
-    assert!(
-        (got - want).abs() <= tol,
-        "{what}: got {got:.17e}, want {want:.17e}"
-    );
+    assert!((got - want).abs() <= tol, "{what}: got {got:.17e}, want {want:.17e}");
 }
 
-fn run(
-    s: &UmbergerSettings,
-    p: &UmbergerMuscleParams,
-    i: &MetabolicInputs,
-) -> (f64, f64, f64, f64) {
+fn run(s: &UmbergerSettings, p: &UmbergerMuscleParams, i: &MetabolicInputs) -> (f64, f64, f64, f64) {
     let r = muscle_rates(s, p, MASS, i);
     assert_eq!(r.mass_kg, MASS);
-    (
-        r.activation_maintenance_w_per_kg,
-        r.shortening_w_per_kg,
-        r.mechanical_work_w_per_kg,
-        r.total_w,
-    )
+    (r.activation_maintenance_w_per_kg, r.shortening_w_per_kg, r.mechanical_work_w_per_kg, r.total_w)
 }
 
 #[test]
@@ -56,41 +44,20 @@ fn defaults_are_opensim_46() {
     assert!(s.use_bhargava_recruitment_model && s.include_negative_mechanical_work);
     assert!(s.forbid_negative_total_power);
     assert_eq!(
-        (
-            s.aerobic_factor,
-            s.basal_coefficient,
-            s.basal_exponent,
-            s.muscle_effort_scaling_factor
-        ),
+        (s.aerobic_factor, s.basal_coefficient, s.basal_exponent, s.muscle_effort_scaling_factor),
         (1.5, 1.2, 1.0, 1.0)
     );
     let p = UmbergerMuscleParams::default();
-    assert_eq!(
-        (
-            p.specific_tension_pa,
-            p.density_kg_per_m3,
-            p.ratio_slow_twitch_fibers
-        ),
-        (0.25e6, 1059.7, 0.5)
-    );
+    assert_eq!((p.specific_tension_pa, p.density_kg_per_m3, p.ratio_slow_twitch_fibers), (0.25e6, 1059.7, 0.5));
     assert_eq!(p.provided_muscle_mass_kg, None);
     close(p.muscle_mass_kg(800.0, 0.1), MASS, "mass");
-    let provided = UmbergerMuscleParams {
-        provided_muscle_mass_kg: Some(0.42),
-        ..p
-    };
+    let provided = UmbergerMuscleParams { provided_muscle_mass_kg: Some(0.42), ..p };
     assert_eq!(provided.muscle_mass_kg(800.0, 0.1), 0.42);
     // arm26 whole-model mass; the reference's metabolic_rate_basal column is 4.0786644
     close(basal_rate_w(&s, 3.398887), 4.0786644, "basal");
-    let off = UmbergerSettings {
-        basal_rate_on: false,
-        ..s
-    };
+    let off = UmbergerSettings { basal_rate_on: false, ..s };
     assert_eq!(basal_rate_w(&off, 3.398887), 0.0);
-    let pow = UmbergerSettings {
-        basal_exponent: 0.5,
-        ..s
-    };
+    let pow = UmbergerSettings { basal_exponent: 0.5, ..s };
     close(basal_rate_w(&pow, 4.0), 2.4, "basal exponent");
 }
 
@@ -98,35 +65,17 @@ fn defaults_are_opensim_46() {
 fn recruitment() {
     let s = UmbergerSettings::default();
     let u: f64 = 0.6;
-    let (st, ft) = (
-        0.5 * (0.3 * std::f64::consts::PI).sin(),
-        0.5 * (1.0 - (0.3 * std::f64::consts::PI).cos()),
-    );
-    close(
-        slow_twitch_fraction(&s, 0.5, u),
-        st / (st + ft),
-        "bhargava r",
-    );
-    close(
-        slow_twitch_fraction(&s, 0.5, u),
-        0.6624598481164532,
-        "bhargava r literal",
-    );
+    let (st, ft) = (0.5 * (0.3 * std::f64::consts::PI).sin(), 0.5 * (1.0 - (0.3 * std::f64::consts::PI).cos()));
+    close(slow_twitch_fraction(&s, 0.5, u), st / (st + ft), "bhargava r");
+    close(slow_twitch_fraction(&s, 0.5, u), 0.6624598481164532, "bhargava r literal");
     assert_eq!(slow_twitch_fraction(&s, 0.5, 0.0), 1.0);
-    let off = UmbergerSettings {
-        use_bhargava_recruitment_model: false,
-        ..s
-    };
+    let off = UmbergerSettings { use_bhargava_recruitment_model: false, ..s };
     assert_eq!(slow_twitch_fraction(&off, 0.3, 0.6), 0.3);
 }
 
 #[test]
 fn shortening_below_optimal_length() {
-    let (am, sl, w, tot) = run(
-        &UmbergerSettings::default(),
-        &UmbergerMuscleParams::default(),
-        &base(),
-    );
+    let (am, sl, w, tot) = run(&UmbergerSettings::default(), &UmbergerMuscleParams::default(), &base());
     close(am, 75.30071681623866, "am");
     close(sl, 5.86598234221699, "sl");
     // w = -F v / m = 300·0.05/0.339104
@@ -137,15 +86,8 @@ fn shortening_below_optimal_length() {
 
 #[test]
 fn lengthening_with_negative_work() {
-    let i = MetabolicInputs {
-        fiber_velocity_m_per_s: 0.05,
-        ..base()
-    };
-    let (am, sl, w, tot) = run(
-        &UmbergerSettings::default(),
-        &UmbergerMuscleParams::default(),
-        &i,
-    );
+    let i = MetabolicInputs { fiber_velocity_m_per_s: 0.05, ..base() };
+    let (am, sl, w, tot) = run(&UmbergerSettings::default(), &UmbergerMuscleParams::default(), &i);
     close(am, 75.30071681623866, "am");
     // S·A·(4 α_ST)·ṽ = 1.5·0.6·100·0.5
     close(sl, 45.0, "sl");
@@ -155,16 +97,8 @@ fn lengthening_with_negative_work() {
 
 #[test]
 fn beyond_optimal_length_scales_by_force_length() {
-    let i = MetabolicInputs {
-        normalized_fiber_length: 1.2,
-        active_force_length_multiplier: 0.8,
-        ..base()
-    };
-    let (am, sl, _, tot) = run(
-        &UmbergerSettings::default(),
-        &UmbergerMuscleParams::default(),
-        &i,
-    );
+    let i = MetabolicInputs { normalized_fiber_length: 1.2, active_force_length_multiplier: 0.8, ..base() };
+    let (am, sl, _, tot) = run(&UmbergerSettings::default(), &UmbergerMuscleParams::default(), &i);
     // (0.4 + 0.6·0.8) of the l̃ <= 1 value, and ḣ_SL·f_AL
     close(am, 75.30071681623866 * 0.88, "am");
     close(sl, 5.86598234221699 * 0.8, "sl");
@@ -174,15 +108,8 @@ fn beyond_optimal_length_scales_by_force_length() {
 #[test]
 fn slow_twitch_cap_at_100() {
     // ṽ = -5 l_opt/s: -α_ST ṽ = 125 capped at 100; the fast term is not capped
-    let i = MetabolicInputs {
-        fiber_velocity_m_per_s: -0.5,
-        ..base()
-    };
-    let (_, sl, _, tot) = run(
-        &UmbergerSettings::default(),
-        &UmbergerMuscleParams::default(),
-        &i,
-    );
+    let i = MetabolicInputs { fiber_velocity_m_per_s: -0.5, ..base() };
+    let (_, sl, _, tot) = run(&UmbergerSettings::default(), &UmbergerMuscleParams::default(), &i);
     let r = 0.6624598481164532;
     close(sl, 1.5 * 0.36 * (100.0 * r + 15.3 * 5.0 * (1.0 - r)), "sl");
     close(sl, 49.71661547259779, "sl literal");
@@ -192,11 +119,7 @@ fn slow_twitch_cap_at_100() {
 #[test]
 fn forbid_negative_total_power() {
     // strong eccentric work: am + sl + w < 0, so ḣ_SL is raised to make the total zero
-    let i = MetabolicInputs {
-        fiber_velocity_m_per_s: 0.3,
-        active_fiber_force_n: 600.0,
-        ..base()
-    };
+    let i = MetabolicInputs { fiber_velocity_m_per_s: 0.3, active_fiber_force_n: 600.0, ..base() };
     let s = UmbergerSettings::default();
     let p = UmbergerMuscleParams::default();
     let (am, sl, w, tot) = run(&s, &p, &i);
@@ -205,25 +128,14 @@ fn forbid_negative_total_power() {
     close(am, 75.30071681623866, "am");
     assert!(tot.abs() < 1e-12, "total {tot}");
     // off: the raw sum is negative
-    let free = UmbergerSettings {
-        forbid_negative_total_power: false,
-        ..s
-    };
+    let free = UmbergerSettings { forbid_negative_total_power: false, ..s };
     let (_, sl, _, tot) = run(&free, &p, &i);
     close(sl, 1.5 * 0.6 * 100.0 * 3.0, "sl raw");
-    close(
-        tot,
-        MASS * (75.30071681623866 + 270.0) - 180.0,
-        "negative total",
-    );
+    close(tot, MASS * (75.30071681623866 + 270.0) - 180.0, "negative total");
     assert!(tot < 0.0);
     // the raw components of the reference are these unclamped terms
     let raw = raw_components(&s, &p, MASS, &i);
-    close(
-        raw.activation_maintenance_w,
-        MASS * 75.30071681623866,
-        "raw am",
-    );
+    close(raw.activation_maintenance_w, MASS * 75.30071681623866, "raw am");
     close(raw.shortening_w, MASS * 270.0, "raw sl");
     close(raw.mechanical_work_w, -180.0, "raw w");
 }
@@ -231,11 +143,7 @@ fn forbid_negative_total_power() {
 #[test]
 fn forbid_negative_applies_even_with_terms_off() {
     // the terms are computed for the check though only mechanical work is reported
-    let i = MetabolicInputs {
-        fiber_velocity_m_per_s: 0.3,
-        active_fiber_force_n: 600.0,
-        ..base()
-    };
+    let i = MetabolicInputs { fiber_velocity_m_per_s: 0.3, active_fiber_force_n: 600.0, ..base() };
     let s = UmbergerSettings {
         activation_maintenance_rate_on: false,
         shortening_rate_on: false,
@@ -250,12 +158,7 @@ fn forbid_negative_applies_even_with_terms_off() {
 #[test]
 fn minimum_heat_rate_floor() {
     // u = a = 0.001, isometric: ḣ_AM ≈ 0.597 W/kg < 1, floored to 1 W/kg of heat
-    let i = MetabolicInputs {
-        excitation: 0.001,
-        activation: 0.001,
-        fiber_velocity_m_per_s: 0.0,
-        ..base()
-    };
+    let i = MetabolicInputs { excitation: 0.001, activation: 0.001, fiber_velocity_m_per_s: 0.0, ..base() };
     let s = UmbergerSettings::default();
     let p = UmbergerMuscleParams::default();
     let (am, sl, w, tot) = run(&s, &p, &i);
@@ -265,14 +168,8 @@ fn minimum_heat_rate_floor() {
     close(tot, MASS, "total = m·1 W/kg");
     // needs both heat terms on and the flag
     for s2 in [
-        UmbergerSettings {
-            enforce_minimum_heat_rate_per_muscle: false,
-            ..s
-        },
-        UmbergerSettings {
-            shortening_rate_on: false,
-            ..s
-        },
+        UmbergerSettings { enforce_minimum_heat_rate_per_muscle: false, ..s },
+        UmbergerSettings { shortening_rate_on: false, ..s },
     ] {
         let (_, _, _, tot) = run(&s2, &p, &i);
         close(tot, MASS * 0.5967230346932927, "no floor");
@@ -282,16 +179,8 @@ fn minimum_heat_rate_floor() {
 #[test]
 fn zero_excitation_recruits_slow_twitch_only() {
     // u = 0: r = 1, A = (0 + 0.2)/2 = 0.1, h0 = 25
-    let i = MetabolicInputs {
-        excitation: 0.0,
-        activation: 0.2,
-        ..base()
-    };
-    let (am, sl, _, tot) = run(
-        &UmbergerSettings::default(),
-        &UmbergerMuscleParams::default(),
-        &i,
-    );
+    let i = MetabolicInputs { excitation: 0.0, activation: 0.2, ..base() };
+    let (am, sl, _, tot) = run(&UmbergerSettings::default(), &UmbergerMuscleParams::default(), &i);
     close(am, 1.5 * 0.1f64.powf(0.6) * 25.0, "am");
     // S·A²·(α_ST·0.5·r) = 1.5·0.01·12.5
     close(sl, 0.1875, "sl");
@@ -300,14 +189,8 @@ fn zero_excitation_recruits_slow_twitch_only() {
 
 #[test]
 fn constant_fibre_type_without_bhargava() {
-    let s = UmbergerSettings {
-        use_bhargava_recruitment_model: false,
-        ..UmbergerSettings::default()
-    };
-    let p = UmbergerMuscleParams {
-        ratio_slow_twitch_fibers: 0.3,
-        ..UmbergerMuscleParams::default()
-    };
+    let s = UmbergerSettings { use_bhargava_recruitment_model: false, ..UmbergerSettings::default() };
+    let p = UmbergerMuscleParams { ratio_slow_twitch_fibers: 0.3, ..UmbergerMuscleParams::default() };
     let (am, sl, _, tot) = run(&s, &p, &base());
     // h0 = 128·0.7 + 25 = 114.6
     close(am, 1.5 * 0.6f64.powf(0.6) * 114.6, "am");
@@ -318,15 +201,9 @@ fn constant_fibre_type_without_bhargava() {
 
 #[test]
 fn without_negative_mechanical_work() {
-    let s = UmbergerSettings {
-        include_negative_mechanical_work: false,
-        ..UmbergerSettings::default()
-    };
+    let s = UmbergerSettings { include_negative_mechanical_work: false, ..UmbergerSettings::default() };
     let p = UmbergerMuscleParams::default();
-    let i = MetabolicInputs {
-        fiber_velocity_m_per_s: 0.05,
-        ..base()
-    };
+    let i = MetabolicInputs { fiber_velocity_m_per_s: 0.05, ..base() };
     let (_, sl, w, tot) = run(&s, &p, &i);
     // α_L = 0.3 α_ST = 7.5: 1.5·0.6·7.5·0.5; no negative work
     close(sl, 3.375, "sl");
@@ -339,38 +216,21 @@ fn without_negative_mechanical_work() {
 
 #[test]
 fn provided_mass_and_effort_scaling() {
-    let p = UmbergerMuscleParams {
-        provided_muscle_mass_kg: Some(0.5),
-        ..UmbergerMuscleParams::default()
-    };
+    let p = UmbergerMuscleParams { provided_muscle_mass_kg: Some(0.5), ..UmbergerMuscleParams::default() };
     let m = p.muscle_mass_kg(800.0, 0.1);
     let r = muscle_rates(&UmbergerSettings::default(), &p, m, &base());
     assert_eq!(r.mass_kg, 0.5);
     close(r.mechanical_work_w_per_kg, 15.0 / 0.5, "w per kg");
-    close(
-        r.total_w,
-        0.5 * (75.30071681623866 + 5.86598234221699 + 30.0),
-        "total",
-    );
-    let s = UmbergerSettings {
-        muscle_effort_scaling_factor: 0.5,
-        ..UmbergerSettings::default()
-    };
+    close(r.total_w, 0.5 * (75.30071681623866 + 5.86598234221699 + 30.0), "total");
+    let s = UmbergerSettings { muscle_effort_scaling_factor: 0.5, ..UmbergerSettings::default() };
     let (am, sl, w, tot) = run(&s, &UmbergerMuscleParams::default(), &base());
     close(am, 36.25980326993029, "am k");
     close(sl, 1.5607406580173102, "sl k");
     close(w, 7.5 / MASS, "w k");
     close(tot, 20.325097728142744, "total k");
     // negative active force does no work
-    let i = MetabolicInputs {
-        active_fiber_force_n: -10.0,
-        ..base()
-    };
-    let (_, _, w, tot) = run(
-        &UmbergerSettings::default(),
-        &UmbergerMuscleParams::default(),
-        &i,
-    );
+    let i = MetabolicInputs { active_fiber_force_n: -10.0, ..base() };
+    let (_, _, w, tot) = run(&UmbergerSettings::default(), &UmbergerMuscleParams::default(), &i);
     assert_eq!(w, 0.0);
     close(tot, 27.523952351428953, "total F < 0");
 }
@@ -389,46 +249,23 @@ fn raw_components_are_single_terms_without_clamps() {
     close(raw.shortening_w, MASS * 5.86598234221699, "sl");
     close(raw.mechanical_work_w, 15.0, "w");
     // the floor is off in the raw columns
-    let tiny = MetabolicInputs {
-        excitation: 0.001,
-        activation: 0.001,
-        fiber_velocity_m_per_s: 0.0,
-        ..base()
-    };
+    let tiny = MetabolicInputs { excitation: 0.001, activation: 0.001, fiber_velocity_m_per_s: 0.0, ..base() };
     let raw = raw_components(&s, &p, MASS, &tiny);
-    close(
-        raw.activation_maintenance_w,
-        MASS * 0.5967230346932927,
-        "am raw tiny",
-    );
+    close(raw.activation_maintenance_w, MASS * 0.5967230346932927, "am raw tiny");
     assert_eq!(raw.shortening_w, 0.0);
     // basal column of the raw basal probe
-    close(
-        basal_rate_w(&s.only(MetabolicTerm::Basal), 3.398887),
-        4.0786644,
-        "basal",
-    );
-    assert_eq!(
-        basal_rate_w(&s.only(MetabolicTerm::Shortening), 3.398887),
-        0.0
-    );
+    close(basal_rate_w(&s.only(MetabolicTerm::Basal), 3.398887), 4.0786644, "basal");
+    assert_eq!(basal_rate_w(&s.only(MetabolicTerm::Shortening), 3.398887), 0.0);
     // whole body
     let r = muscle_rates(&s, &p, MASS, &base());
-    close(
-        whole_body_rate_w(&s, 3.398887, &[r, r]),
-        4.0786644 + 2.0 * 42.52395235142895,
-        "whole body",
-    );
+    close(whole_body_rate_w(&s, 3.398887, &[r, r]), 4.0786644 + 2.0 * 42.52395235142895, "whole body");
 }
 
 #[test]
 fn mechanical_work_is_active_fibre_power() {
     // m·ẇ = -F_CE·v_CE for every force >= 0 and velocity, whatever the other inputs
     let p = UmbergerMuscleParams::default();
-    for settings in [
-        UmbergerSettings::default(),
-        UmbergerSettings::default().only(MetabolicTerm::MechanicalWork),
-    ] {
+    for settings in [UmbergerSettings::default(), UmbergerSettings::default().only(MetabolicTerm::MechanicalWork)] {
         for fi in 0..=10 {
             for vi in -10..=10 {
                 for (u, a, l) in [(0.6, 0.4, 0.9), (0.05, 0.3, 1.3), (1.0, 1.0, 1.0)] {
@@ -445,8 +282,7 @@ fn mechanical_work_is_active_fibre_power() {
                     let r = muscle_rates(&settings, &p, MASS, &i);
                     let power = -f * v;
                     assert!(
-                        (r.mechanical_work_w_per_kg * r.mass_kg - power).abs()
-                            <= 1e-12 * power.abs().max(1.0),
+                        (r.mechanical_work_w_per_kg * r.mass_kg - power).abs() <= 1e-12 * power.abs().max(1.0),
                         "F {f} v {v}"
                     );
                     if !settings.activation_maintenance_rate_on {

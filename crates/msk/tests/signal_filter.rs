@@ -1,8 +1,8 @@
 //! Padding, Butterworth IIR and FIR low-pass filters, resampling.
 
 use exo_msk::signal::{
-    CMC_FIR_ORDER, fir_coefficients, is_uniformly_sampled, lowpass_fir, lowpass_iir_butterworth3,
-    min_time_step, pad_odd_reflect, resample_min_dt, uniform_times,
+    CMC_FIR_ORDER, fir_coefficients, is_uniformly_sampled, lowpass_fir, lowpass_iir_butterworth3, min_time_step,
+    pad_odd_reflect, resample_min_dt, uniform_times,
 };
 use std::f64::consts::PI;
 
@@ -10,14 +10,8 @@ use std::f64::consts::PI;
 fn pad_is_odd_reflection_about_the_ends() {
     let x = [1.0, 3.0, 2.0, 5.0];
     assert_eq!(pad_odd_reflect(&x, 0), x.to_vec());
-    assert_eq!(
-        pad_odd_reflect(&x, 2),
-        vec![0.0, -1.0, 1.0, 3.0, 2.0, 5.0, 8.0, 7.0]
-    );
-    assert_eq!(
-        pad_odd_reflect(&x, 3),
-        vec![-3.0, 0.0, -1.0, 1.0, 3.0, 2.0, 5.0, 8.0, 7.0, 9.0]
-    );
+    assert_eq!(pad_odd_reflect(&x, 2), vec![0.0, -1.0, 1.0, 3.0, 2.0, 5.0, 8.0, 7.0]);
+    assert_eq!(pad_odd_reflect(&x, 3), vec![-3.0, 0.0, -1.0, 1.0, 3.0, 2.0, 5.0, 8.0, 7.0, 9.0]);
     // longer than the signal: reflection repeated on the padded signal
     let long = pad_odd_reflect(&x, 5);
     assert_eq!(long.len(), 14);
@@ -41,9 +35,7 @@ fn two_pass_gain(f: f64, fc: f64, t: f64) -> f64 {
 
 fn steady_amplitude(f: f64, fc: f64, t: f64) -> f64 {
     let n = 4000;
-    let x: Vec<f64> = (0..n)
-        .map(|i| (2.0 * PI * f * i as f64 * t).sin())
-        .collect();
+    let x: Vec<f64> = (0..n).map(|i| (2.0 * PI * f * i as f64 * t).sin()).collect();
     let y = lowpass_iir_butterworth3(&x, t, fc);
     // zero phase: project the middle part on the input sinusoid
     let (mut num, mut den) = (0.0, 0.0);
@@ -95,30 +87,18 @@ fn butterworth_follows_the_recursion_and_handles_short_signals() {
     let y3 = a * (x[3] + 3.0 * x[2] + 3.0 * x[1] + x[0]) - (b1 * x[2] + b2 * x[1] + b3 * x[0]);
     let fwd = [x[0], x[1], x[2], y3];
     let rev = [fwd[3], fwd[2], fwd[1], fwd[0]];
-    let r3 = a * (rev[3] + 3.0 * rev[2] + 3.0 * rev[1] + rev[0])
-        - (b1 * rev[2] + b2 * rev[1] + b3 * rev[0]);
+    let r3 = a * (rev[3] + 3.0 * rev[2] + 3.0 * rev[1] + rev[0]) - (b1 * rev[2] + b2 * rev[1] + b3 * rev[0]);
     let expected = [r3, fwd[1], fwd[2], fwd[3]];
     let got = lowpass_iir_butterworth3(&x, t, fc);
     for i in 0..4 {
-        assert!(
-            (got[i] - expected[i]).abs() < 1e-14,
-            "{i}: {} {}",
-            got[i],
-            expected[i]
-        );
+        assert!((got[i] - expected[i]).abs() < 1e-14, "{i}: {} {}", got[i], expected[i]);
     }
     // fewer than 4 samples: unchanged
-    assert_eq!(
-        lowpass_iir_butterworth3(&[1.0, 5.0, 2.0], t, fc),
-        vec![1.0, 5.0, 2.0]
-    );
+    assert_eq!(lowpass_iir_butterworth3(&[1.0, 5.0, 2.0], t, fc), vec![1.0, 5.0, 2.0]);
     assert!(lowpass_iir_butterworth3(&[], t, fc).is_empty());
     // a cutoff above Nyquist is set to 0.49/T
     let x: Vec<f64> = (0..30).map(|i| ((i * 7) % 5) as f64).collect();
-    assert_eq!(
-        lowpass_iir_butterworth3(&x, t, 80.0),
-        lowpass_iir_butterworth3(&x, t, 49.0)
-    );
+    assert_eq!(lowpass_iir_butterworth3(&x, t, 80.0), lowpass_iir_butterworth3(&x, t, 49.0));
 }
 
 #[test]
@@ -143,15 +123,11 @@ fn fir_keeps_constants_and_lines_and_attenuates() {
         }
     }
     // 25 Hz is far in the stop band of a 6 Hz cutoff
-    let x: Vec<f64> = (0..400)
-        .map(|i| (2.0 * PI * 25.0 * i as f64 * t).sin())
-        .collect();
+    let x: Vec<f64> = (0..400).map(|i| (2.0 * PI * 25.0 * i as f64 * t).sin()).collect();
     let y = lowpass_fir(&x, t, 6.0, CMC_FIR_ORDER);
     let peak = y[100..300].iter().fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(peak < 0.01, "{peak}");
-    let x: Vec<f64> = (0..400)
-        .map(|i| (2.0 * PI * 1.0 * i as f64 * t).sin())
-        .collect();
+    let x: Vec<f64> = (0..400).map(|i| (2.0 * PI * 1.0 * i as f64 * t).sin()).collect();
     let y = lowpass_fir(&x, t, 6.0, CMC_FIR_ORDER);
     for i in 100..300 {
         assert!((y[i] - x[i]).abs() < 0.01);

@@ -38,31 +38,11 @@ fn left_limit(s: &QuinticSpline, k: usize, order: usize) -> f64 {
 
 #[test]
 fn errors_name_what_is_wrong() {
-    assert_eq!(
-        QuinticSpline::fit(&[1.0], &[2.0]),
-        Err(SignalError::TooFewPoints {
-            needed: 2,
-            found: 1
-        })
-    );
-    assert_eq!(
-        QuinticSpline::fit(&[], &[]),
-        Err(SignalError::TooFewPoints {
-            needed: 2,
-            found: 0
-        })
-    );
-    assert_eq!(
-        QuinticSpline::fit(&[0.0, 1.0], &[2.0]),
-        Err(SignalError::LengthMismatch {
-            times: 2,
-            values: 1
-        })
-    );
+    assert_eq!(QuinticSpline::fit(&[1.0], &[2.0]), Err(SignalError::TooFewPoints { needed: 2, found: 1 }));
+    assert_eq!(QuinticSpline::fit(&[], &[]), Err(SignalError::TooFewPoints { needed: 2, found: 0 }));
+    assert_eq!(QuinticSpline::fit(&[0.0, 1.0], &[2.0]), Err(SignalError::LengthMismatch { times: 2, values: 1 }));
     match QuinticSpline::fit(&[0.0, 1.0, 1.0, 2.0], &[0.0; 4]) {
-        Err(SignalError::NotIncreasing {
-            index, prev_index, ..
-        }) => {
+        Err(SignalError::NotIncreasing { index, prev_index, .. }) => {
             assert_eq!((index, prev_index), (2, 1))
         }
         other => panic!("expected NotIncreasing, got {other:?}"),
@@ -73,11 +53,7 @@ fn errors_name_what_is_wrong() {
     ));
     assert!(matches!(
         QuinticSpline::fit(&[0.0, 1.0, 2.0], &[0.0, f64::INFINITY, 0.0]),
-        Err(SignalError::NotFinite {
-            what: "value",
-            index: 1,
-            ..
-        })
+        Err(SignalError::NotFinite { what: "value", index: 1, .. })
     ));
     let e = QuinticSpline::fit(&[0.0, 2.0, 1.0], &[0.0; 3]).unwrap_err();
     assert!(e.to_string().contains("t[2]"), "{e}");
@@ -102,9 +78,7 @@ fn small_samples_line_and_parabola() {
     }
     // 4 and 5 points: unique natural spline, still through the data
     for n in [4, 5] {
-        let t: Vec<f64> = (0..n)
-            .map(|i| i as f64 * 0.1 + (i * i) as f64 * 0.01)
-            .collect();
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.1 + (i * i) as f64 * 0.01).collect();
         let y: Vec<f64> = t.iter().map(|x| x.sin()).collect();
         let s = QuinticSpline::fit(&t, &y).unwrap();
         for i in 0..n {
@@ -119,10 +93,7 @@ fn interpolates_exactly_and_is_c4_up_to_10000_points() {
     let mut rng = Rng(0x9e3779b97f4a7c15);
     for &(n, spread) in &[(100usize, 0.0), (100, 9.0), (1000, 3.0), (10_000, 9.0)] {
         let t = random_knots(n, &mut rng, spread);
-        let y: Vec<f64> = t
-            .iter()
-            .map(|&x| (7.0 * x).sin() + 0.3 * (rng.next() - 0.5))
-            .collect();
+        let y: Vec<f64> = t.iter().map(|&x| (7.0 * x).sin() + 0.3 * (rng.next() - 0.5)).collect();
         let s = QuinticSpline::fit(&t, &y).unwrap();
         for i in 0..n {
             assert_eq!(s.value(t[i]), y[i], "n {n} knot {i}");
@@ -210,10 +181,7 @@ fn converges_on_sin_in_the_interior() {
             errs[0][k], errs[1][k], errs[2][k]
         );
         let expected = 6.0 - k as f64;
-        assert!(
-            r2 > expected - 0.3,
-            "derivative {k}: order {r2} < {expected}"
-        );
+        assert!(r2 > expected - 0.3, "derivative {k}: order {r2} < {expected}");
     }
 }
 
@@ -234,9 +202,6 @@ fn extrapolates_with_the_natural_quadratic() {
     for order in 0..5 {
         let l = left_limit(&s, 19, order);
         let r = s.derivative(tn, order);
-        assert!(
-            (l - r).abs() < 1e-8 * (1.0 + r.abs()) * 20f64.powi(order as i32),
-            "{order}"
-        );
+        assert!((l - r).abs() < 1e-8 * (1.0 + r.abs()) * 20f64.powi(order as i32), "{order}");
     }
 }

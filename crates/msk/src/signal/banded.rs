@@ -17,14 +17,7 @@ impl BandMatrix {
     /// A zero `n × n` band matrix.
     pub(crate) fn zeros(n: usize, kl: usize, ku: usize) -> Self {
         let ld = 2 * kl + ku + 1;
-        Self {
-            n,
-            kl,
-            ku,
-            ld,
-            data: vec![0.0; n * ld],
-            pivots: vec![0; n],
-        }
+        Self { n, kl, ku, ld, data: vec![0.0; n * ld], pivots: vec![0; n] }
     }
 
     #[inline]
@@ -124,8 +117,7 @@ mod tests {
         for i in 0..n {
             for j in 0..n {
                 if j + kl >= i && i + ku >= j {
-                    dense[i][j] =
-                        ((i * 7 + j * 3) % 5) as f64 - 1.5 + if i == j { 0.0 } else { 0.3 };
+                    dense[i][j] = ((i * 7 + j * 3) % 5) as f64 - 1.5 + if i == j { 0.0 } else { 0.3 };
                 }
             }
         }
@@ -139,9 +131,7 @@ mod tests {
             }
         }
         let x: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
-        let mut b: Vec<f64> = (0..n)
-            .map(|i| (0..n).map(|j| dense[i][j] * x[j]).sum())
-            .collect();
+        let mut b: Vec<f64> = (0..n).map(|i| (0..n).map(|j| dense[i][j] * x[j]).sum()).collect();
         m.factorize().expect("nonsingular");
         m.solve(&mut b);
         for i in 0..n {

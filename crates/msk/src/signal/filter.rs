@@ -50,11 +50,7 @@ pub fn pad_odd_reflect(x: &[f64], n_pad: usize) -> Vec<f64> {
 /// first with [`pad_odd_reflect`] as the tools do.
 pub fn lowpass_iir_butterworth3(x: &[f64], sample_period_s: f64, cutoff_hz: f64) -> Vec<f64> {
     let t = sample_period_s;
-    let fc = if cutoff_hz >= 0.5 / t {
-        0.49 / t
-    } else {
-        cutoff_hz
-    };
+    let fc = if cutoff_hz >= 0.5 / t { 0.49 / t } else { cutoff_hz };
     let wa = (std::f64::consts::PI * fc * t).tan();
     let wa2 = wa * wa;
     let wa3 = wa2 * wa;
@@ -89,11 +85,7 @@ pub fn fir_coefficients(sample_period_s: f64, cutoff_hz: f64, order: usize) -> V
     (0..=2 * order)
         .map(|i| {
             let k = i as f64 - m;
-            let hamming = if order == 0 {
-                1.0
-            } else {
-                0.54 + 0.46 * (k * std::f64::consts::PI / m).cos()
-            };
+            let hamming = if order == 0 { 1.0 } else { 0.54 + 0.46 * (k * std::f64::consts::PI / m).cos() };
             sinc(k * w * t) * (t * w / std::f64::consts::PI) * hamming
         })
         .collect()
@@ -125,11 +117,7 @@ pub fn lowpass_fir(x: &[f64], sample_period_s: f64, cutoff_hz: f64, order: usize
 
 /// Smallest spacing of consecutive times, `None` for fewer than 2 times.
 pub fn min_time_step(t: &[f64]) -> Option<f64> {
-    t.windows(2)
-        .map(|w| w[1] - w[0])
-        .fold(None, |acc: Option<f64>, d| {
-            Some(acc.map_or(d, |a| a.min(d)))
-        })
+    t.windows(2).map(|w| w[1] - w[0]).fold(None, |acc: Option<f64>, d| Some(acc.map_or(d, |a| a.min(d))))
 }
 
 /// Whether the times are uniformly spaced: the mean step exceeds the minimum step by no more
@@ -164,10 +152,7 @@ pub fn uniform_times(t0: f64, tf: f64, dt: f64) -> Result<Vec<f64>, SignalError>
 /// Errors as [`QuinticSpline::fit`].
 pub fn resample_min_dt(t: &[f64], x: &[f64]) -> Result<(Vec<f64>, Vec<f64>), SignalError> {
     let spline = QuinticSpline::fit(t, x)?;
-    let dt = min_time_step(t).ok_or(SignalError::TooFewPoints {
-        needed: 2,
-        found: t.len(),
-    })?;
+    let dt = min_time_step(t).ok_or(SignalError::TooFewPoints { needed: 2, found: t.len() })?;
     let times = uniform_times(t[0], t[t.len() - 1], dt)?;
     let values = times.iter().map(|&ti| spline.value(ti)).collect();
     Ok((times, values))

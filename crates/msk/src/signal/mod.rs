@@ -10,8 +10,8 @@ mod filter;
 mod spline;
 
 pub use filter::{
-    CMC_FIR_ORDER, fir_coefficients, is_uniformly_sampled, lowpass_fir, lowpass_iir_butterworth3,
-    min_time_step, pad_odd_reflect, resample_min_dt, uniform_times,
+    CMC_FIR_ORDER, fir_coefficients, is_uniformly_sampled, lowpass_fir, lowpass_iir_butterworth3, min_time_step,
+    pad_odd_reflect, resample_min_dt, uniform_times,
 };
 pub use spline::QuinticSpline;
 
@@ -35,9 +35,7 @@ pub enum SignalError {
         values: usize,
     },
     /// Times must be finite and strictly increasing.
-    #[error(
-        "times must be finite and strictly increasing: t[{index}] = {value} after t[{prev_index}] = {prev}"
-    )]
+    #[error("times must be finite and strictly increasing: t[{index}] = {value} after t[{prev_index}] = {prev}")]
     NotIncreasing {
         /// Index of the offending time.
         index: usize,

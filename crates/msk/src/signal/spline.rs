@@ -40,48 +40,25 @@ impl QuinticSpline {
     pub fn fit(t: &[f64], y: &[f64]) -> Result<Self, SignalError> {
         let n = t.len();
         if y.len() != n {
-            return Err(SignalError::LengthMismatch {
-                times: n,
-                values: y.len(),
-            });
+            return Err(SignalError::LengthMismatch { times: n, values: y.len() });
         }
         if n < 2 {
-            return Err(SignalError::TooFewPoints {
-                needed: 2,
-                found: n,
-            });
+            return Err(SignalError::TooFewPoints { needed: 2, found: n });
         }
         if !t[0].is_finite() {
-            return Err(SignalError::NotFinite {
-                what: "time",
-                index: 0,
-                value: t[0],
-            });
+            return Err(SignalError::NotFinite { what: "time", index: 0, value: t[0] });
         }
         for i in 1..n {
             if !t[i].is_finite() || t[i] <= t[i - 1] {
-                return Err(SignalError::NotIncreasing {
-                    index: i,
-                    value: t[i],
-                    prev_index: i - 1,
-                    prev: t[i - 1],
-                });
+                return Err(SignalError::NotIncreasing { index: i, value: t[i], prev_index: i - 1, prev: t[i - 1] });
             }
         }
         if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(SignalError::NotFinite {
-                what: "value",
-                index: i,
-                value: y[i],
-            });
+            return Err(SignalError::NotFinite { what: "value", index: i, value: y[i] });
         }
 
         // knot values of s'' (m) and s'''' (q) in original units
-        let (m, q) = if n == 2 {
-            (vec![0.0; 2], vec![0.0; 2])
-        } else {
-            solve_moments(t, y)?
-        };
+        let (m, q) = if n == 2 { (vec![0.0; 2], vec![0.0; 2]) } else { solve_moments(t, y)? };
 
         let mut coefficients = Vec::with_capacity(n + 1);
         let first = interval_coefficients(t, y, &m, &q, 0);
@@ -94,13 +71,9 @@ impl QuinticSpline {
         let i = n - 2;
         let h = t[i + 1] - t[i];
         let d = (y[i + 1] - y[i]) / h;
-        let slope_end = d + h * (m[i] / 6.0 + m[i + 1] / 3.0)
-            - h * h * h * (7.0 * q[i] / 360.0 + q[i + 1] / 45.0);
+        let slope_end = d + h * (m[i] / 6.0 + m[i + 1] / 3.0) - h * h * h * (7.0 * q[i] / 360.0 + q[i + 1] / 45.0);
         coefficients.push([y[n - 1], slope_end, m[n - 1] / 2.0, 0.0, 0.0, 0.0]);
-        Ok(Self {
-            t: t.to_vec(),
-            coefficients,
-        })
+        Ok(Self { t: t.to_vec(), coefficients })
     }
 
     /// The knots (sample times).
@@ -153,17 +126,9 @@ impl QuinticSpline {
 fn interval_coefficients(t: &[f64], y: &[f64], m: &[f64], q: &[f64], i: usize) -> [f64; 6] {
     let h = t[i + 1] - t[i];
     let d = (y[i + 1] - y[i]) / h;
-    let c1 =
-        d - h * (m[i] / 3.0 + m[i + 1] / 6.0) + h * h * h * (q[i] / 45.0 + 7.0 * q[i + 1] / 360.0);
+    let c1 = d - h * (m[i] / 3.0 + m[i + 1] / 6.0) + h * h * h * (q[i] / 45.0 + 7.0 * q[i + 1] / 360.0);
     let third = (m[i + 1] - m[i]) / h - h / 6.0 * (2.0 * q[i] + q[i + 1]);
-    [
-        y[i],
-        c1,
-        m[i] / 2.0,
-        third / 6.0,
-        q[i] / 24.0,
-        (q[i + 1] - q[i]) / (120.0 * h),
-    ]
+    [y[i], c1, m[i] / 2.0, third / 6.0, q[i] / 24.0, (q[i + 1] - q[i]) / (120.0 * h)]
 }
 
 /// Solves for s'' and s'''' at the knots (n >= 3).
