@@ -9,7 +9,10 @@
 
 pub mod function;
 pub mod ids;
+pub mod integrate;
 pub mod model;
+pub mod multibody;
 pub mod muscle;
 pub mod path;
 pub mod signal;
+pub mod spatial;
