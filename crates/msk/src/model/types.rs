@@ -428,3 +428,42 @@ impl Model {
         self.point_masses.push(PointMass { body, mass_kg, location_in_body_m });
     }
 }
+
+impl Model {
+    /// Adds a path actuator (e.g. an exosuit cable) whose path is the straight polyline through
+    /// `points` (body, location in the body frame, m), with no wrapping; tension = control ×
+    /// `optimal_force_n`. It takes the next actuator slot (after the model's own). Returns its
+    /// index into `path_actuators`.
+    pub fn add_path_actuator(&mut self, name: &str, points: &[(BodyId, Vector3<f64>)], optimal_force_n: f64) -> usize {
+        let index = self.path_actuators.len();
+        let path = PathId::from_index(self.paths.len());
+        let actuator = ActuatorId::from_index(self.actuators.len());
+        self.paths.push(GeometryPath {
+            name: name.to_string(),
+            owner: PathOwner::PathActuator(index),
+            points: points
+                .iter()
+                .enumerate()
+                .map(|(i, (body, p))| PathPoint {
+                    name: format!("{name}-P{}", i + 1),
+                    body: *body,
+                    location_in_body_m: *p,
+                    kind: PathPointKind::Fixed,
+                })
+                .collect(),
+            wraps: Vec::new(),
+        });
+        self.path_actuators.push(PathActuator {
+            name: name.to_string(),
+            path,
+            optimal_force_n,
+            min_control: f64::NEG_INFINITY,
+            max_control: f64::INFINITY,
+            applies_force: true,
+            actuator,
+        });
+        self.actuators.push(Actuator::PathActuator(index));
+        self.names.actuators.push(name.to_string());
+        index
+    }
+}
