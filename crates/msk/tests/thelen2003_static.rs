@@ -37,14 +37,8 @@ fn arm26_params(i: usize) -> Thelen2003Params {
     }
 }
 
-// local copy of exo_osim::shared_dir(): $EXOLOOP_SHARED, else <workspace root>/../shared
 fn shared_dir() -> Option<PathBuf> {
-    if let Some(p) = std::env::var_os("EXOLOOP_SHARED") {
-        let p = PathBuf::from(p);
-        return p.is_dir().then_some(p);
-    }
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    p.is_dir().then_some(p)
+    exo_osim::shared_dir()
 }
 
 struct Table {
@@ -54,29 +48,17 @@ struct Table {
 
 impl Table {
     fn col(&self, name: &str) -> usize {
-        self.header
-            .iter()
-            .position(|h| h == name)
-            .unwrap_or_else(|| panic!("column {name} missing"))
+        self.header.iter().position(|h| h == name).unwrap_or_else(|| panic!("column {name} missing"))
     }
 }
 
 fn read_csv(path: &std::path::Path) -> Table {
     let text = std::fs::read_to_string(path).expect("read csv");
     let mut lines = text.lines();
-    let header = lines
-        .next()
-        .expect("header")
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .collect();
+    let header = lines.next().expect("header").split(',').map(|s| s.trim().to_string()).collect();
     let rows = lines
         .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            l.split(',')
-                .map(|s| s.trim().parse::<f64>().expect("number"))
-                .collect()
-        })
+        .map(|l| l.split(',').map(|s| s.trim().parse::<f64>().expect("number")).collect())
         .collect();
     Table { header, rows }
 }
@@ -132,14 +114,8 @@ fn arm26_equilibrium_matches_opensim() {
     for (mi, (name, ..)) in ARM26.iter().enumerate() {
         let m = Thelen2003::new(arm26_params(mi)).expect("arm26 parameters are valid");
         let len_col = t.col(&format!("{name}_muscle_length"));
-        let cols: Vec<usize> = QUANTITIES
-            .iter()
-            .map(|q| t.col(&format!("{name}_{q}")))
-            .collect();
-        let col_max: Vec<f64> = cols
-            .iter()
-            .map(|&c| t.rows.iter().map(|r| r[c].abs()).fold(0.0, f64::max))
-            .collect();
+        let cols: Vec<usize> = QUANTITIES.iter().map(|q| t.col(&format!("{name}_{q}"))).collect();
+        let col_max: Vec<f64> = cols.iter().map(|&c| t.rows.iter().map(|r| r[c].abs()).fold(0.0, f64::max)).collect();
         for row in &t.rows {
             let a = row[act_col];
             let l_mt = row[len_col];
@@ -156,16 +132,10 @@ fn arm26_equilibrium_matches_opensim() {
                 let dev = (value(q, &s) - reference).abs();
                 let tol = match *q {
                     "fiber_velocity" => 1e-12,
-                    "passive_fiber_force" | "passive_fiber_force_along_tendon" => {
-                        (1e-9 * col_max[qi]).max(1e-8)
-                    }
+                    "passive_fiber_force" | "passive_fiber_force_along_tendon" => (1e-9 * col_max[qi]).max(1e-8),
                     _ => 1e-9 * col_max[qi],
                 };
-                let rel = if col_max[qi] > 0.0 {
-                    dev / col_max[qi]
-                } else {
-                    dev
-                };
+                let rel = if col_max[qi] > 0.0 { dev / col_max[qi] } else { dev };
                 assert!(
                     dev <= tol,
                     "{name} {q} at L={l_mt} a={a}: engine {} vs OpenSim {reference} (dev {dev:e} > tol {tol:e})",
@@ -182,15 +152,9 @@ fn arm26_equilibrium_matches_opensim() {
         "muscle_static.csv: {} rows x 6 muscles, max equilibrium iterations {max_iter}, l_M,min fallbacks {warnings}",
         t.rows.len()
     );
-    eprintln!(
-        "{:<34} {:>12} {:>14} {:>10}",
-        "quantity", "worst abs", "worst rel(max)", "dev/tol"
-    );
+    eprintln!("{:<34} {:>12} {:>14} {:>10}", "quantity", "worst abs", "worst rel(max)", "dev/tol");
     for (qi, q) in QUANTITIES.iter().enumerate() {
-        eprintln!(
-            "{:<34} {:>12.3e} {:>14.3e} {:>10.3e}",
-            q, worst[qi].0, worst[qi].1, worst[qi].2
-        );
+        eprintln!("{:<34} {:>12.3e} {:>14.3e} {:>10.3e}", q, worst[qi].0, worst[qi].1, worst[qi].2);
     }
 }
 
@@ -211,11 +175,9 @@ fn reference(name: &str) -> Option<Table> {
 fn initial_state_of_forward_runs_is_the_equilibrium() {
     // forward runs start from equilibrium at q = 0, u = 0, a = 0.05 (path lengths from the
     // geometry table's first row)
-    let (Some(geo), Some(fa), Some(fb)) = (
-        reference("geometry_shoulder0.csv"),
-        reference("forward_a.csv"),
-        reference("forward_b.csv"),
-    ) else {
+    let (Some(geo), Some(fa), Some(fb)) =
+        (reference("geometry_shoulder0.csv"), reference("forward_a.csv"), reference("forward_b.csv"))
+    else {
         return;
     };
     assert_eq!(geo.rows[0][geo.col("r_elbow_flex")], 0.0);
@@ -227,15 +189,8 @@ fn initial_state_of_forward_runs_is_the_equilibrium() {
         for t in [&fa, &fb] {
             let l_ref = t.rows[0][t.col(&format!("{name}_fiber_length"))];
             let f_ref = t.rows[0][t.col(&format!("{name}_tendon_force"))];
-            let (dl, df) = (
-                (eq.fiber_length_m - l_ref).abs(),
-                (eq.tendon_force_n - f_ref).abs(),
-            );
-            assert!(
-                dl < 1e-9 * l_ref,
-                "{name}: fibre length {} vs {l_ref}",
-                eq.fiber_length_m
-            );
+            let (dl, df) = ((eq.fiber_length_m - l_ref).abs(), (eq.tendon_force_n - f_ref).abs());
+            assert!(dl < 1e-9 * l_ref, "{name}: fibre length {} vs {l_ref}", eq.fiber_length_m);
             assert!(
                 df < 1e-9 * m.params().max_isometric_force_n,
                 "{name}: tendon force {} vs {f_ref}",
@@ -245,9 +200,7 @@ fn initial_state_of_forward_runs_is_the_equilibrium() {
             worst_f = worst_f.max(df);
         }
     }
-    eprintln!(
-        "forward initial equilibrium: worst fibre length {worst_l:.3e} m, tendon force {worst_f:.3e} N"
-    );
+    eprintln!("forward initial equilibrium: worst fibre length {worst_l:.3e} m, tendon force {worst_f:.3e} N");
 }
 
 #[test]
@@ -267,11 +220,7 @@ fn activation_dynamics_match_forward_runs() {
             let dt = 1e-5;
             let (mut a, mut now) = (0.05f64, 0.0f64);
             for row in &t.rows {
-                assert_eq!(
-                    row[t.col(&format!("{name}_excitation"))],
-                    u,
-                    "constant excitation"
-                );
+                assert_eq!(row[t.col(&format!("{name}_excitation"))], u, "constant excitation");
                 let n = ((row[time] - now) / dt).round() as usize;
                 for _ in 0..n {
                     let k1 = m.activation_derivative(a, u);
@@ -282,20 +231,12 @@ fn activation_dynamics_match_forward_runs() {
                 }
                 now = row[time];
                 let dev = (m.clamp_activation(a) - row[ac]).abs();
-                assert!(
-                    dev < 1e-7,
-                    "{file} {name} t={now}: {} vs {}",
-                    m.clamp_activation(a),
-                    row[ac]
-                );
+                assert!(dev < 1e-7, "{file} {name} t={now}: {} vs {}", m.clamp_activation(a), row[ac]);
                 worst = worst.max(dev);
             }
             if u == 0.0 {
                 // the raw state keeps falling below a_min (spec §6): about -0.10 at t = 1 s
-                assert!(
-                    (a + 0.10).abs() < 0.01,
-                    "{name}: raw activation {a} at t = 1 s"
-                );
+                assert!((a + 0.10).abs() < 0.01, "{name}: raw activation {a} at t = 1 s");
             }
         }
         eprintln!("{file}: worst activation deviation {worst:.3e}");
