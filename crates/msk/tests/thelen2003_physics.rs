@@ -50,11 +50,7 @@ fn all_models() -> Vec<Thelen2003> {
 fn tendon_curve_reaches_one_at_eps0_and_is_c1_at_toe() {
     for m in all_models() {
         let e0 = m.params().fmax_tendon_strain;
-        assert!(
-            (m.tendon_force_length(e0) - 1.0).abs() < 1e-15,
-            "f_T(eps0) = {}",
-            m.tendon_force_length(e0)
-        );
+        assert!((m.tendon_force_length(e0) - 1.0).abs() < 1e-15, "f_T(eps0) = {}", m.tendon_force_length(e0));
         let et = m.tendon_toe_strain();
         assert!(et > 0.0 && et < e0);
         // value and slope from both sides of eps_toe
@@ -62,15 +58,9 @@ fn tendon_curve_reaches_one_at_eps0_and_is_c1_at_toe() {
         let (f_lo, df_lo) = m.tendon_force_length_with_derivative(et);
         let (f_hi, df_hi) = m.tendon_force_length_with_derivative(et + d);
         assert!((f_lo - 0.33).abs() < 1e-14, "toe end value {f_lo}");
-        assert!(
-            (f_hi - f_lo).abs() < 2.0 * df_hi * d,
-            "value jump at eps_toe"
-        );
+        assert!((f_hi - f_lo).abs() < 2.0 * df_hi * d, "value jump at eps_toe");
         assert_eq!(df_hi, m.tendon_linear_stiffness());
-        assert!(
-            (df_lo - df_hi).abs() < 1e-12 * df_hi,
-            "slope jump at eps_toe: {df_lo} vs {df_hi}"
-        );
+        assert!((df_lo - df_hi).abs() < 1e-12 * df_hi, "slope jump at eps_toe: {df_lo} vs {df_hi}");
         assert_eq!(m.tendon_force_length(0.0), 0.0);
         assert_eq!(m.tendon_force_length(-0.01), 0.0);
         // derivative against central differences in the toe and linear regions
@@ -78,10 +68,7 @@ fn tendon_curve_reaches_one_at_eps0_and_is_c1_at_toe() {
             let h = 1e-7 * e0;
             let fd = (m.tendon_force_length(x + h) - m.tendon_force_length(x - h)) / (2.0 * h);
             let an = m.tendon_force_length_derivative(x);
-            assert!(
-                (fd - an).abs() < 1e-6 * an.abs().max(1.0),
-                "tendon slope at {x}: {fd} vs {an}"
-            );
+            assert!((fd - an).abs() < 1e-6 * an.abs().max(1.0), "tendon slope at {x}: {fd} vs {an}");
         }
     }
 }
@@ -99,17 +86,10 @@ fn force_length_curves_and_derivatives() {
             let fd = (m.active_force_length(l + h) - m.active_force_length(l - h)) / (2.0 * h);
             assert!((fd - m.active_force_length_derivative(l)).abs() < 1e-7);
             if l > 1.0 {
-                let fd =
-                    (m.passive_force_length(l + h) - m.passive_force_length(l - h)) / (2.0 * h);
+                let fd = (m.passive_force_length(l + h) - m.passive_force_length(l - h)) / (2.0 * h);
                 let an = m.passive_force_length_derivative(l);
-                assert!(
-                    (fd - an).abs() < 1e-7 * an.max(1.0),
-                    "passive slope at {l}: {fd} vs {an}"
-                );
-                assert_eq!(
-                    m.passive_force_length_with_derivative(l).0,
-                    m.passive_force_length(l)
-                );
+                assert!((fd - an).abs() < 1e-7 * an.max(1.0), "passive slope at {l}: {fd} vs {an}");
+                assert_eq!(m.passive_force_length_with_derivative(l).0, m.passive_force_length(l));
             }
         }
     }
@@ -146,14 +126,9 @@ fn force_velocity_inverse_in_every_branch() {
                 assert!(an > 0.0, "velocity must increase with force");
                 // (the curve has a kink at F_m = a f_AL: the eccentric slope is half the concentric one)
                 if f_m != afl {
-                    assert!(
-                        (fd - an).abs() < 1e-5 * an,
-                        "a={a} f_al={f_al} F_m={f_m}: slope {fd} vs {an}"
-                    );
+                    assert!((fd - an).abs() < 1e-5 * an, "a={a} f_al={f_al} F_m={f_m}: slope {fd} vs {an}");
                 }
-                let r = m
-                    .calc_fv_inv(a, f_al, v, 1e-12, 100)
-                    .expect("fv inverse converges");
+                let r = m.calc_fv_inv(a, f_al, v, 1e-12, 100).expect("fv inverse converges");
                 let expected_fv = (f_m / afl).max(0.0);
                 assert!(
                     (r.force_velocity_multiplier - expected_fv).abs() < 1e-9 * expected_fv.max(1.0),
@@ -168,10 +143,7 @@ fn force_velocity_inverse_in_every_branch() {
                 let d = 1e-10 * afl;
                 let lo = m.normalized_fiber_velocity(a, f_al, f0 - d);
                 let hi = m.normalized_fiber_velocity(a, f_al, f0 + d);
-                assert!(
-                    (hi - lo).abs() < 1e-6 * afl.max(1e-3),
-                    "jump at F_m = {f0}: {lo} vs {hi}"
-                );
+                assert!((hi - lo).abs() < 1e-6 * afl.max(1e-3), "jump at F_m = {f0}: {lo} vs {hi}");
             }
             // maximum shortening velocity at zero force: -(0.25 + 0.75 a)
             let v0 = m.normalized_fiber_velocity(a, f_al, 0.0);
@@ -202,10 +174,7 @@ fn evaluate_at_equilibrium_has_zero_fiber_velocity() {
                 assert!((s.force_velocity_multiplier - 1.0).abs() < 1e-6);
                 assert!(eq.residual_n.abs() < m.equilibrium_tolerance_n());
                 // force balance along the tendon
-                assert!(
-                    (s.fiber_force_along_tendon_n - s.tendon_force_n).abs()
-                        < 1e-6 * p.max_isometric_force_n
-                );
+                assert!((s.fiber_force_along_tendon_n - s.tendon_force_n).abs() < 1e-6 * p.max_isometric_force_n);
                 assert_eq!(s.fiber_length_derivative_m_per_s, s.fiber_velocity_m_per_s);
             }
         }
@@ -217,17 +186,12 @@ fn equilibrium_with_path_speed_and_kinematic_identities() {
     let m = arm26(0);
     let l_mt = 0.29;
     for speed in [-0.2, -0.05, 0.05, 0.2] {
-        let eq = m
-            .equilibrate(l_mt, speed, 0.5)
-            .expect("equilibrium with speed");
+        let eq = m.equilibrate(l_mt, speed, 0.5).expect("equilibrium with speed");
         let mut s = MuscleState::default();
         m.evaluate(l_mt, speed, 0.5, eq.fiber_length_m, 0.5, &mut s);
         // fibre along tendon + tendon velocity = path speed
         let sum = s.fiber_velocity_along_tendon_m_per_s + s.tendon_velocity_m_per_s;
-        assert!(
-            (sum - speed).abs() < 1e-15,
-            "velocity split {sum} vs {speed}"
-        );
+        assert!((sum - speed).abs() < 1e-15, "velocity split {sum} vs {speed}");
         // the fibre moves with the path, in the same direction
         assert!(s.fiber_velocity_m_per_s * speed > 0.0);
         assert!(s.fiber_velocity_m_per_s.abs() < speed.abs());
@@ -247,25 +211,19 @@ fn activation_derivative_below_minimum_is_constant() {
     for i in [0, 3] {
         let m = arm26(i);
         let p = *m.params();
-        let expected = (0.0 - p.minimum_activation) * (0.5 + 1.5 * p.minimum_activation)
-            / p.deactivation_time_constant_s;
+        let expected =
+            (0.0 - p.minimum_activation) * (0.5 + 1.5 * p.minimum_activation) / p.deactivation_time_constant_s;
         for a in [-1.0, -0.1, 0.0, 0.005, 0.01] {
             assert_eq!(m.activation_derivative(a, 0.0), expected);
         }
         assert!((expected + 0.12875).abs() < 1e-15);
         // rising excitation from a state below a_min climbs at the activation rate of a_min
         let up = m.activation_derivative(-0.1, 0.5);
-        assert_eq!(
-            up,
-            (0.5 - 0.01) / (p.activation_time_constant_s * (0.5 + 1.5 * 0.01))
-        );
+        assert_eq!(up, (0.5 - 0.01) / (p.activation_time_constant_s * (0.5 + 1.5 * 0.01)));
         // above 1 the clamp holds a_c = 1
         assert_eq!(m.activation_derivative(1.3, 1.0), 0.0);
         let d = m.activation_derivative(0.3, 0.1);
-        assert_eq!(
-            d,
-            (0.1 - 0.3) / (p.deactivation_time_constant_s / (0.5 + 1.5 * 0.3))
-        );
+        assert_eq!(d, (0.1 - 0.3) / (p.deactivation_time_constant_s / (0.5 + 1.5 * 0.3)));
         let mut s = MuscleState::default();
         m.evaluate(0.3, 0.0, -0.2, p.optimal_fiber_length_m, 0.0, &mut s);
         assert_eq!(s.activation, 0.01);
@@ -289,10 +247,7 @@ fn fiber_state_clamp_at_minimum_length() {
     assert_eq!(s.tendon_velocity_m_per_s, -0.1);
     assert_eq!(s.active_fiber_force_n, 0.0);
     assert_eq!(s.force_velocity_multiplier, 1.0);
-    assert_eq!(
-        s.pennation_angle_rad,
-        m.params().maximum_pennation_angle_rad
-    );
+    assert_eq!(s.pennation_angle_rad, m.params().maximum_pennation_angle_rad);
     // same pose with a state above l_M,min: not clamped, fibre shortens
     m.evaluate(l_mt, -0.1, 0.5, 1.001 * l_min, 0.5, &mut s);
     assert!(!s.fiber_state_clamped);
@@ -324,27 +279,13 @@ fn inextensible_tendon_active_force() {
         let h = m.parallelogram_height_m();
         let l_m = (h * h + x * x).sqrt();
         let cos_phi = x / l_m;
-        let expected = p.max_isometric_force_n
-            * a
-            * m.active_force_length(l_m / p.optimal_fiber_length_m)
-            * cos_phi;
-        assert!(
-            (f0 - expected).abs() < 1e-9 * expected,
-            "{} vs {expected}",
-            f0
-        );
-        let shortening = m
-            .try_inextensible_tendon_active_fiber_force(l_mt, -0.3, a)
-            .expect("converges");
-        let lengthening = m
-            .try_inextensible_tendon_active_fiber_force(l_mt, 0.3, a)
-            .expect("converges");
+        let expected = p.max_isometric_force_n * a * m.active_force_length(l_m / p.optimal_fiber_length_m) * cos_phi;
+        assert!((f0 - expected).abs() < 1e-9 * expected, "{} vs {expected}", f0);
+        let shortening = m.try_inextensible_tendon_active_fiber_force(l_mt, -0.3, a).expect("converges");
+        let lengthening = m.try_inextensible_tendon_active_fiber_force(l_mt, 0.3, a).expect("converges");
         assert!(shortening < f0 && lengthening > f0);
         // below the minimum fibre length: no force
-        assert_eq!(
-            m.inextensible_tendon_active_fiber_force(0.5 * p.tendon_slack_length_m, 0.0, a),
-            0.0
-        );
+        assert_eq!(m.inextensible_tendon_active_fiber_force(0.5 * p.tendon_slack_length_m, 0.0, a), 0.0);
     }
 }
 
@@ -353,56 +294,14 @@ fn load_time_validation_names_the_parameter() {
     let base = arm26_params(0);
     let cases: [(Thelen2003Params, &str); 9] = [
         (Thelen2003Params { flen: 1.0, ..base }, "Flen"),
-        (
-            Thelen2003Params {
-                fv_linear_extrap_threshold: 0.5,
-                ..base
-            },
-            "fv_linear_extrap_threshold",
-        ),
-        (
-            Thelen2003Params {
-                minimum_activation: 0.005,
-                ..base
-            },
-            "minimum_activation",
-        ),
+        (Thelen2003Params { fv_linear_extrap_threshold: 0.5, ..base }, "fv_linear_extrap_threshold"),
+        (Thelen2003Params { minimum_activation: 0.005, ..base }, "minimum_activation"),
         (Thelen2003Params { af: 0.0, ..base }, "Af"),
-        (
-            Thelen2003Params {
-                fmax_tendon_strain: -0.1,
-                ..base
-            },
-            "FmaxTendonStrain",
-        ),
-        (
-            Thelen2003Params {
-                pennation_angle_at_optimal_rad: 1.6,
-                ..base
-            },
-            "pennation_angle_at_optimal",
-        ),
-        (
-            Thelen2003Params {
-                optimal_fiber_length_m: 0.0,
-                ..base
-            },
-            "optimal_fiber_length",
-        ),
-        (
-            Thelen2003Params {
-                activation_time_constant_s: 0.0,
-                ..base
-            },
-            "activation_time_constant",
-        ),
-        (
-            Thelen2003Params {
-                kshape_passive: f64::NAN,
-                ..base
-            },
-            "KshapePassive",
-        ),
+        (Thelen2003Params { fmax_tendon_strain: -0.1, ..base }, "FmaxTendonStrain"),
+        (Thelen2003Params { pennation_angle_at_optimal_rad: 1.6, ..base }, "pennation_angle_at_optimal"),
+        (Thelen2003Params { optimal_fiber_length_m: 0.0, ..base }, "optimal_fiber_length"),
+        (Thelen2003Params { activation_time_constant_s: 0.0, ..base }, "activation_time_constant"),
+        (Thelen2003Params { kshape_passive: f64::NAN, ..base }, "KshapePassive"),
     ];
     for (params, name) in cases {
         match Thelen2003::new(params) {
@@ -411,10 +310,7 @@ fn load_time_validation_names_the_parameter() {
         }
     }
     let e = Thelen2003::new(Thelen2003Params { flen: 0.9, ..base }).unwrap_err();
-    assert_eq!(
-        e.to_string(),
-        "Thelen2003Muscle property `Flen` must be > 1, found 0.9"
-    );
+    assert_eq!(e.to_string(), "Thelen2003Muscle property `Flen` must be > 1, found 0.9");
     // defaults: non-pennate, so there is no minimum fibre length
     let d = Thelen2003::new(Thelen2003Params::default()).expect("defaults");
     assert_eq!(d.minimum_fiber_length_m(), 0.0);
@@ -427,14 +323,8 @@ fn load_time_validation_names_the_parameter() {
 fn evaluate_timing() {
     // not a benchmark gate: prints the cost of one full evaluation
     let models: Vec<Thelen2003> = (0..6).map(arm26).collect();
-    let eqs: Vec<f64> = models
-        .iter()
-        .map(|m| {
-            m.equilibrate(0.3, 0.0, 0.3)
-                .map(|e| e.fiber_length_m)
-                .unwrap_or(0.1)
-        })
-        .collect();
+    let eqs: Vec<f64> =
+        models.iter().map(|m| m.equilibrate(0.3, 0.0, 0.3).map(|e| e.fiber_length_m).unwrap_or(0.1)).collect();
     let mut s = MuscleState::default();
     let n = 200_000;
     let t0 = std::time::Instant::now();

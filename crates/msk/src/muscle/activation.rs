@@ -19,11 +19,7 @@ impl Thelen2003 {
     #[inline]
     pub(super) fn activation_derivative_clamped(&self, a_c: f64, u: f64) -> f64 {
         let k = 0.5 + 1.5 * a_c;
-        let tau = if u > a_c {
-            self.p.activation_time_constant_s * k
-        } else {
-            self.p.deactivation_time_constant_s / k
-        };
+        let tau = if u > a_c { self.p.activation_time_constant_s * k } else { self.p.deactivation_time_constant_s / k };
         (u - a_c) / tau
     }
 }

@@ -71,9 +71,7 @@ impl Thelen2003 {
     #[inline]
     pub fn passive_force_length(&self, normalized_fiber_length: f64) -> f64 {
         if normalized_fiber_length > 1.0 {
-            ((self.p.kshape_passive * (normalized_fiber_length - 1.0) / self.p.fmax_muscle_strain)
-                .exp()
-                - 1.0)
+            ((self.p.kshape_passive * (normalized_fiber_length - 1.0) / self.p.fmax_muscle_strain).exp() - 1.0)
                 / self.passive_denominator
         } else {
             0.0
@@ -83,8 +81,7 @@ impl Thelen2003 {
     /// d f_PE / d l̃ = k_PE/ε0_M exp(k_PE(l̃-1)/ε0_M)/(exp(k_PE)-1) for l̃ > 1, else 0.
     #[inline]
     pub fn passive_force_length_derivative(&self, normalized_fiber_length: f64) -> f64 {
-        self.passive_force_length_with_derivative(normalized_fiber_length)
-            .1
+        self.passive_force_length_with_derivative(normalized_fiber_length).1
     }
 
     /// (f_PE, d f_PE / d l̃) with a single exp.
@@ -92,13 +89,8 @@ impl Thelen2003 {
     pub fn passive_force_length_with_derivative(&self, normalized_fiber_length: f64) -> (f64, f64) {
         if normalized_fiber_length > 1.0 {
             let k_over_e0 = self.p.kshape_passive / self.p.fmax_muscle_strain;
-            let e = (self.p.kshape_passive * (normalized_fiber_length - 1.0)
-                / self.p.fmax_muscle_strain)
-                .exp();
-            (
-                (e - 1.0) / self.passive_denominator,
-                k_over_e0 * e / self.passive_denominator,
-            )
+            let e = (self.p.kshape_passive * (normalized_fiber_length - 1.0) / self.p.fmax_muscle_strain).exp();
+            ((e - 1.0) / self.passive_denominator, k_over_e0 * e / self.passive_denominator)
         } else {
             (0.0, 0.0)
         }
@@ -132,10 +124,7 @@ impl Thelen2003 {
             (self.k_lin * (x - self.eps_toe) + F_TOE, self.k_lin)
         } else if x > 0.0 {
             let e = (K_TOE * x / self.eps_toe).exp();
-            (
-                self.toe_scale * (e - 1.0),
-                self.toe_scale * (K_TOE / self.eps_toe) * e,
-            )
+            (self.toe_scale * (e - 1.0), self.toe_scale * (K_TOE / self.eps_toe) * e)
         } else {
             (0.0, 0.0)
         }
@@ -153,24 +142,13 @@ impl Thelen2003 {
     /// d l̃̇ / d F_m of [`Thelen2003::normalized_fiber_velocity`] (constant slope in the
     /// extrapolation ranges).
     #[inline]
-    pub fn normalized_fiber_velocity_derivative(
-        &self,
-        activation: f64,
-        f_al: f64,
-        f_m: f64,
-    ) -> f64 {
+    pub fn normalized_fiber_velocity_derivative(&self, activation: f64, f_al: f64, f_m: f64) -> f64 {
         self.fiber_velocity_fn(activation, f_al, f_m, true).1
     }
 
     /// (l̃̇, d l̃̇/dF_m); the derivative is computed only when `with_derivative`.
     #[inline]
-    pub(super) fn fiber_velocity_fn(
-        &self,
-        a: f64,
-        f_al: f64,
-        f_m: f64,
-        with_derivative: bool,
-    ) -> (f64, f64) {
+    pub(super) fn fiber_velocity_fn(&self, a: f64, f_al: f64, f_m: f64, with_derivative: bool) -> (f64, f64) {
         let p = &self.p;
         let afl = a * f_al;
         let c = 0.25 + 0.75 * a;
@@ -180,17 +158,10 @@ impl Thelen2003 {
             let (b, db) = if f_m <= afl {
                 (afl + f_m / p.af, 1.0 / p.af)
             } else {
-                (
-                    self.ecc_factor * (afl * p.flen - f_m) / self.flen_minus_one,
-                    -self.ecc_factor / self.flen_minus_one,
-                )
+                (self.ecc_factor * (afl * p.flen - f_m) / self.flen_minus_one, -self.ecc_factor / self.flen_minus_one)
             };
             let v = c * (f_m - afl) / b;
-            let dv = if with_derivative {
-                c / b - (c * (f_m - afl) / (b * b)) * db
-            } else {
-                0.0
-            };
+            let dv = if with_derivative { c / b - (c * (f_m - afl) / (b * b)) * db } else { 0.0 };
             (v, dv)
         } else {
             // linear extrapolation about the end of the normal range
@@ -198,10 +169,7 @@ impl Thelen2003 {
             let (b, db) = if f0 <= afl {
                 (afl + f0 / p.af, 1.0 / p.af)
             } else {
-                (
-                    self.ecc_factor * (afl * p.flen - f0) / self.flen_minus_one,
-                    -self.ecc_factor / self.flen_minus_one,
-                )
+                (self.ecc_factor * (afl * p.flen - f0) / self.flen_minus_one, -self.ecc_factor / self.flen_minus_one)
             };
             let v0 = c * (f0 - afl) / b;
             let slope = c / b - (c * (f0 - afl) / (b * b)) * db;
@@ -235,11 +203,7 @@ impl Thelen2003 {
         }
         let f_v = (x / afl).max(0.0);
         if err.abs() < tolerance {
-            Ok(FvInverse {
-                force_velocity_multiplier: f_v,
-                residual: err,
-                iterations: iter,
-            })
+            Ok(FvInverse { force_velocity_multiplier: f_v, residual: err, iterations: iter })
         } else {
             Err(FvInverseError::NotConverged {
                 target: normalized_fiber_velocity,

@@ -97,13 +97,9 @@ impl Search<'_> {
     }
 
     fn multipliers(&mut self) {
-        (self.f_t, self.df_t) = self
-            .m
-            .tendon_force_length_with_derivative(self.t_norm - 1.0);
+        (self.f_t, self.df_t) = self.m.tendon_force_length_with_derivative(self.t_norm - 1.0);
         self.f_al = self.m.active_force_length(self.l_norm);
-        self.df_al = self
-            .m
-            .active_force_length_derivative_from(self.l_norm, self.f_al);
+        self.df_al = self.m.active_force_length_derivative_from(self.l_norm, self.f_al);
         (self.f_pe, self.df_pe) = self.m.passive_force_length_with_derivative(self.l_norm);
     }
 
@@ -118,24 +114,18 @@ impl Search<'_> {
         let f_iso = p.max_isometric_force_n;
         let h = self.m.height_m;
         let l = self.l_m;
-        let dfm_dlce =
-            ((self.ma * self.f_v) * self.df_al + self.df_pe) * f_iso / p.optimal_fiber_length_m;
+        let dfm_dlce = ((self.ma * self.f_v) * self.df_al + self.df_pe) * f_iso / p.optimal_fiber_length_m;
         // pennation terms vanish for a non-pennate fibre (and would be 0/0 at l_M = l_M,min = 0)
         let (dcos_dlce, dphi_dlce) = if h != 0.0 {
             let w = h / l;
-            (
-                h * h / (l * l * l * (1.0 - h * h / (l * l)).sqrt()),
-                -h / (l * l * (1.0 - w * w).sqrt()),
-            )
+            (h * h / (l * l * l * (1.0 - h * h / (l * l)).sqrt()), -h / (l * l * (1.0 - w * w).sqrt()))
         } else {
             (0.0, 0.0)
         };
         self.dfmat_dlce = dfm_dlce * self.cos_phi + self.f_m_n * dcos_dlce;
         self.dfmat_dlceat = self.dfmat_dlce * self.cos_phi;
         self.dft_dtl = self.df_t * f_iso / p.tendon_slack_length_m;
-        self.dft_dlce = self.df_t
-            * (f_iso / p.tendon_slack_length_m)
-            * (-self.cos_phi + l * self.sin_phi * dphi_dlce);
+        self.dft_dlce = self.df_t * (f_iso / p.tendon_slack_length_m) * (-self.cos_phi + l * self.sin_phi * dphi_dlce);
     }
 
     fn velocity(&mut self) -> Result<(), FvInverseError> {
@@ -148,10 +138,7 @@ impl Search<'_> {
         };
         let dlce = (self.path_speed - dtl) * self.cos_phi;
         let dlce_n = dlce / (p.max_contraction_velocity * p.optimal_fiber_length_m);
-        self.f_v = self
-            .m
-            .calc_fv_inv(self.ma, self.f_al, dlce_n, self.tol, 100)?
-            .force_velocity_multiplier;
+        self.f_v = self.m.calc_fv_inv(self.ma, self.f_al, dlce_n, self.tol, 100)?.force_velocity_multiplier;
         Ok(())
     }
 }
@@ -188,8 +175,7 @@ impl Thelen2003 {
             path_length_m,
             path_speed: path_speed_m_per_s,
             tol,
-            l_m: self
-                .fiber_length_from_tendon_length(path_length_m, 1.01 * p.tendon_slack_length_m),
+            l_m: self.fiber_length_from_tendon_length(path_length_m, 1.01 * p.tendon_slack_length_m),
             cos_phi: 1.0,
             sin_phi: 0.0,
             l_t: 0.0,

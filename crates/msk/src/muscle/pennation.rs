@@ -27,20 +27,12 @@ impl Thelen2003 {
     #[inline]
     pub fn pennation(&self, fiber_length_m: f64) -> Pennation {
         if !self.pennate {
-            return Pennation {
-                angle_rad: 0.0,
-                sin: 0.0,
-                cos: 1.0,
-            };
+            return Pennation { angle_rad: 0.0, sin: 0.0, cos: 1.0 };
         }
         if fiber_length_m > self.min_fiber_length_m {
             let s = self.height_m / fiber_length_m;
             if s < self.sin_max_pennation {
-                return Pennation {
-                    angle_rad: s.asin(),
-                    sin: s,
-                    cos: (1.0 - s * s).sqrt(),
-                };
+                return Pennation { angle_rad: s.asin(), sin: s, cos: (1.0 - s * s).sqrt() };
             }
         }
         Pennation {
@@ -57,12 +49,7 @@ impl Thelen2003 {
 
     /// Tendon length L_MT - l_M cos φ (m).
     #[inline]
-    pub fn tendon_length_m(
-        &self,
-        path_length_m: f64,
-        fiber_length_m: f64,
-        cos_pennation: f64,
-    ) -> f64 {
+    pub fn tendon_length_m(&self, path_length_m: f64, fiber_length_m: f64, cos_pennation: f64) -> f64 {
         path_length_m - fiber_length_m * cos_pennation
     }
 
@@ -85,27 +72,12 @@ impl Thelen2003 {
         fiber_velocity_m_per_s: f64,
         pennation: &Pennation,
     ) -> f64 {
-        self.pennation_angular_velocity_impl(
-            fiber_length_m,
-            fiber_velocity_m_per_s,
-            pennation.sin,
-            pennation.cos,
-        )
+        self.pennation_angular_velocity_impl(fiber_length_m, fiber_velocity_m_per_s, pennation.sin, pennation.cos)
     }
 
     #[inline]
-    pub(super) fn pennation_angular_velocity_impl(
-        &self,
-        l_m: f64,
-        v_m: f64,
-        sin_phi: f64,
-        cos_phi: f64,
-    ) -> f64 {
-        if self.pennate {
-            -(v_m / l_m) * sin_phi / cos_phi
-        } else {
-            0.0
-        }
+    pub(super) fn pennation_angular_velocity_impl(&self, l_m: f64, v_m: f64, sin_phi: f64, cos_phi: f64) -> f64 {
+        if self.pennate { -(v_m / l_m) * sin_phi / cos_phi } else { 0.0 }
     }
 
     /// Fibre velocity along the tendon l̇_M cos φ - l_M sin φ φ̇ (m/s).
@@ -116,8 +88,7 @@ impl Thelen2003 {
         pennation: &Pennation,
         pennation_angular_velocity_rad_per_s: f64,
     ) -> f64 {
-        fiber_velocity_m_per_s * pennation.cos
-            - fiber_length_m * pennation.sin * pennation_angular_velocity_rad_per_s
+        fiber_velocity_m_per_s * pennation.cos - fiber_length_m * pennation.sin * pennation_angular_velocity_rad_per_s
     }
 
     /// Tendon velocity L̇_MT - l̇_M cos φ + l_M sin φ φ̇ (m/s).

@@ -177,21 +177,8 @@ pub struct MuscleState {
     pub fiber_length_derivative_m_per_s: f64,
 }
 
-fn check(
-    ok: bool,
-    parameter: &'static str,
-    expected: &'static str,
-    found: f64,
-) -> Result<(), MuscleParamError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(MuscleParamError::OutOfRange {
-            parameter,
-            expected,
-            found,
-        })
-    }
+fn check(ok: bool, parameter: &'static str, expected: &'static str, found: f64) -> Result<(), MuscleParamError> {
+    if ok { Ok(()) } else { Err(MuscleParamError::OutOfRange { parameter, expected, found }) }
 }
 
 impl Thelen2003 {
@@ -203,10 +190,7 @@ impl Thelen2003 {
             ("max_isometric_force", p.max_isometric_force_n),
             ("optimal_fiber_length", p.optimal_fiber_length_m),
             ("tendon_slack_length", p.tendon_slack_length_m),
-            (
-                "pennation_angle_at_optimal",
-                p.pennation_angle_at_optimal_rad,
-            ),
+            ("pennation_angle_at_optimal", p.pennation_angle_at_optimal_rad),
             ("max_contraction_velocity", p.max_contraction_velocity),
             ("activation_time_constant", p.activation_time_constant_s),
             ("deactivation_time_constant", p.deactivation_time_constant_s),
@@ -223,30 +207,10 @@ impl Thelen2003 {
         for (name, v) in all {
             check(v.is_finite(), name, "finite", v)?;
         }
-        check(
-            p.fmax_tendon_strain > 0.0,
-            "FmaxTendonStrain",
-            "> 0",
-            p.fmax_tendon_strain,
-        )?;
-        check(
-            p.fmax_muscle_strain > 0.0,
-            "FmaxMuscleStrain",
-            "> 0",
-            p.fmax_muscle_strain,
-        )?;
-        check(
-            p.kshape_active > 0.0,
-            "KshapeActive",
-            "> 0",
-            p.kshape_active,
-        )?;
-        check(
-            p.kshape_passive > 0.0,
-            "KshapePassive",
-            "> 0",
-            p.kshape_passive,
-        )?;
+        check(p.fmax_tendon_strain > 0.0, "FmaxTendonStrain", "> 0", p.fmax_tendon_strain)?;
+        check(p.fmax_muscle_strain > 0.0, "FmaxMuscleStrain", "> 0", p.fmax_muscle_strain)?;
+        check(p.kshape_active > 0.0, "KshapeActive", "> 0", p.kshape_active)?;
+        check(p.kshape_passive > 0.0, "KshapePassive", "> 0", p.kshape_passive)?;
         check(p.af > 0.0, "Af", "> 0", p.af)?;
         check(p.flen > 1.0, "Flen", "> 1", p.flen)?;
         check(
@@ -255,18 +219,8 @@ impl Thelen2003 {
             "> 1/Flen",
             p.fv_linear_extrap_threshold,
         )?;
-        check(
-            p.minimum_activation >= 0.01,
-            "minimum_activation",
-            ">= 0.01",
-            p.minimum_activation,
-        )?;
-        check(
-            p.minimum_activation < 1.0,
-            "minimum_activation",
-            "< 1",
-            p.minimum_activation,
-        )?;
+        check(p.minimum_activation >= 0.01, "minimum_activation", ">= 0.01", p.minimum_activation)?;
+        check(p.minimum_activation < 1.0, "minimum_activation", "< 1", p.minimum_activation)?;
         check(
             p.pennation_angle_at_optimal_rad >= 0.0 && p.pennation_angle_at_optimal_rad < FRAC_PI_2,
             "pennation_angle_at_optimal",
@@ -279,12 +233,7 @@ impl Thelen2003 {
             "in [0, pi/2]",
             p.maximum_pennation_angle_rad,
         )?;
-        check(
-            p.optimal_fiber_length_m > 0.0,
-            "optimal_fiber_length",
-            "> 0",
-            p.optimal_fiber_length_m,
-        )?;
+        check(p.optimal_fiber_length_m > 0.0, "optimal_fiber_length", "> 0", p.optimal_fiber_length_m)?;
         check(
             p.activation_time_constant_s >= SIGNIFICANT_REAL,
             "activation_time_constant",
@@ -332,12 +281,7 @@ impl Thelen2003 {
     /// Checks the actuator's `min_control` against `minimum_activation` (OpenSim requires
     /// min_control >= a_min; the bound is only validated, never applied to the control).
     pub fn check_min_control(&self, min_control: f64) -> Result<(), MuscleParamError> {
-        check(
-            min_control >= self.p.minimum_activation,
-            "min_control",
-            ">= minimum_activation",
-            min_control,
-        )
+        check(min_control >= self.p.minimum_activation, "min_control", ">= minimum_activation", min_control)
     }
 
     /// The validated parameters.
@@ -498,8 +442,7 @@ impl Thelen2003 {
         path_speed_m_per_s: f64,
         activation: f64,
     ) -> Result<f64, FvInverseError> {
-        self.inextensible_impl(path_length_m, path_speed_m_per_s, activation)
-            .map_err(|(_, e)| e)
+        self.inextensible_impl(path_length_m, path_speed_m_per_s, activation).map_err(|(_, e)| e)
     }
 
     fn inextensible_impl(
@@ -516,17 +459,14 @@ impl Thelen2003 {
         let a_c = self.clamp_activation(activation);
         let pen = self.pennation(l_m);
         let v_m = path_speed_m_per_s * pen.cos;
-        let f_al =
-            self.active_force_length(self.clamp_fiber_length(l_m) / p.optimal_fiber_length_m);
+        let f_al = self.active_force_length(self.clamp_fiber_length(l_m) / p.optimal_fiber_length_m);
         let v_norm = v_m / (p.optimal_fiber_length_m * p.max_contraction_velocity);
         let force = |f_v: f64| p.max_isometric_force_n * a_c * f_al * f_v * pen.cos;
         match self.calc_fv_inv(a_c, f_al, v_norm, 1e-6, 100) {
             Ok(r) => Ok(force(r.force_velocity_multiplier)),
             Err(e) => {
                 let f_v = match e {
-                    FvInverseError::NotConverged {
-                        last_multiplier, ..
-                    } => last_multiplier,
+                    FvInverseError::NotConverged { last_multiplier, .. } => last_multiplier,
                 };
                 Err((force(f_v), e))
             }
