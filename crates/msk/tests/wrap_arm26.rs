@@ -13,7 +13,7 @@ use exo_msk::model::{
 };
 use exo_msk::multibody::{BodyForce, Kinematics, generalized_forces, update_positions};
 use exo_msk::path::wrap::{Quadrant, WrapMethod};
-use exo_msk::path::{PathWorkspace, WrapCache, apply_path_tension, update_path_geometry};
+use exo_msk::path::{PathEntrySource, PathWorkspace, WrapCache, apply_path_tension, update_path_geometry};
 use exo_msk::spatial::Transform;
 use exo_osim::{
     ForceDoc, FunctionDoc, JointKindDoc, ModelDocument, PathPointKindDoc, ReadOptions, WrapMethodDoc, WrapObjectDoc,
@@ -253,8 +253,18 @@ fn geometry_shoulder0_matches_opensim() {
     let mut lines = table.lines();
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("column {name}"));
+    let mut models = Vec::new();
     for file in ["arm26.osim", "arm26_v20303.osim"] {
-        let model = load(&shared, file);
+        let doc = exo_osim::read_model(&shared.join("models").join(file), &ReadOptions::default()).expect("read");
+        models.push((format!("{file} (local build)"), build(&doc)));
+        // the engine's own compile step, when it works, must give the same numbers
+        match exo_msk::model::compile(&doc) {
+            Ok(m) => models.push((format!("{file} (model::compile)"), m)),
+            Err(e) => eprintln!("WARNING: exo_msk::model::compile failed on {file}: {e}"),
+        }
+    }
+    for (file, model) in &models {
+        let model = model.clone();
         let cnames: Vec<String> = model.coordinates.iter().map(|c| c.name.clone()).collect();
         let qcols: Vec<usize> = cnames.iter().map(|c| col(c)).collect();
         let mut arm = Arm::new(&model);
@@ -337,94 +347,107 @@ fn moment_arms_match_length_derivative_without_wrap() {
 }
 
 #[test]
-fn moment_arms_with_wrap_are_close_to_length_derivative() {
-    // with wraps OpenSim's tangent points are heuristic, so r differs slightly from -dL/dq
-    // (spec §2 quotes up to 4.8e-4 m for BIClong); check the difference stays of that order
+fn moment_arms_with_wrap_differ_from_length_derivative_as_in_opensim() {
+    // with wraps OpenSim's tangent points are heuristic, so r differs from -dL/dq; spec §2 gives
+    // the maxima over every 4th pose of geometry_shoulder0 (central differences, h = 1e-6)
     let Some(shared) = shared() else { return };
     let model = load(&shared, "arm26.osim");
+    let table = std::fs::read_to_string(shared.join("reference/opensim/geometry_shoulder0.csv")).expect("csv");
     let mut arm = Arm::new(&model);
     let mut fd = Arm::new(&model);
     let h = 1e-6;
-    let mut worst = vec![0.0f64; model.paths.len()];
-    for i in 0..8 {
-        for k in 0..12 {
-            let q = [-1.0 + 0.5 * i as f64, -0.3 + 0.55 * k as f64];
-            arm.eval(&model, &q);
-            for p in 0..model.paths.len() {
-                for c in 0..2 {
-                    let mut qp = q;
-                    let mut qm = q;
-                    qp[c] += h;
-                    qm[c] -= h;
-                    fd.eval(&model, &qp);
-                    let lp = fd.pws[p].length_m;
-                    fd.eval(&model, &qm);
-                    let lm = fd.pws[p].length_m;
-                    let dl = (lp - lm) / (2.0 * h);
-                    let r = arm.moment_arm(&model, p, c);
-                    if (lp - lm).abs() < 1e-3 {
-                        worst[p] = worst[p].max((r + dl).abs());
-                    }
-                }
+    let np = model.paths.len();
+    let mut worst = vec![[0.0f64; 2]; np];
+    for line in table.lines().skip(1).step_by(4) {
+        let v: Vec<f64> = line.split(',').map(|s| s.parse().expect("number")).collect();
+        let q = [v[0], v[1]];
+        arm.eval(&model, &q);
+        for p in 0..np {
+            for c in 0..2 {
+                let mut qp = q;
+                let mut qm = q;
+                qp[c] += h;
+                qm[c] -= h;
+                fd.eval(&model, &qp);
+                let lp = fd.pws[p].length_m;
+                fd.eval(&model, &qm);
+                let lm = fd.pws[p].length_m;
+                let r = arm.moment_arm(&model, p, c);
+                worst[p][c] = worst[p][c].max((r + (lp - lm) / (2.0 * h)).abs());
             }
         }
     }
-    for (p, path) in model.paths.iter().enumerate() {
-        eprintln!("{:9}: max |r + dL/dq| = {:.2e} m", path.name, worst[p]);
-        assert!(worst[p] < 5e-3, "{}: {}", path.name, worst[p]);
+    let name = |p: usize| model.paths[p].name.as_str();
+    for p in 0..np {
+        eprintln!("{:9}: max |r + dL/dq| shoulder {:.2e} m, elbow {:.2e} m", name(p), worst[p][0], worst[p][1]);
     }
+    // the spec's maxima (over its set of reference poses, which includes more than these 21)
+    // bound ours; each is well above the finite-difference error, so the heuristics are active
+    let expected = [
+        ("BIClong", 0, 4.8e-4),
+        ("BRA", 1, 1.6e-4),
+        ("TRIlat", 1, 2.7e-5),
+        ("TRImed", 1, 2.7e-5),
+        ("TRIlong", 1, 1.2e-6),
+    ];
+    for (m, c, e) in expected {
+        let p = model.paths.iter().position(|x| x.name == m).expect("muscle");
+        assert!(worst[p][c] <= 1.02 * e && worst[p][c] > 0.3 * e, "{m}: {} vs spec {e}", worst[p][c]);
+    }
+    // BICshort has no wrap: exact
+    let p = model.paths.iter().position(|x| x.name == "BICshort").expect("BICshort");
+    assert!(worst[p][0] < 1e-9 && worst[p][1] < 1e-9);
 }
 
 #[test]
 fn trilong_multi_wrap_passes_and_frozen_locations() {
+    // TRIlong has three wraps (up to 8 passes); where TRIlonghh and TRIlongglen both wrap, the
+    // reported length uses the frozen ground locations, not the final polyline (spec §1)
     let Some(shared) = shared() else { return };
     let model = load(&shared, "arm26.osim");
     let p = model.paths.iter().position(|p| p.name == "TRIlong").expect("TRIlong");
-    assert_eq!(model.paths[p].wraps.len(), 3);
+    let gp = &model.paths[p];
+    assert_eq!(gp.wraps.len(), 3);
+    let widx = |n: &str| gp.wraps.iter().position(|w| model.wrap_objects[w.wrap.index()].name == n).expect("wrap");
+    let (hh, glen) = (widx("TRIlonghh"), widx("TRIlongglen"));
     let mut arm = Arm::new(&model);
     let mut max_gap = 0.0f64;
     let mut n_both = 0;
+    let mut max_passes = 0;
     for i in 0..40 {
         for k in 0..8 {
             let q = [1.14 + 1.29 * i as f64 / 39.0, 0.2 + 0.5 * k as f64];
             arm.eval(&model, &q);
             let pw = &arm.pws[p];
             assert!(pw.passes >= 1 && pw.passes <= 8);
-            // the reported length vs the polyline through the final (current) points
-            let mut poly = 0.0;
+            max_passes = max_passes.max(pw.passes);
+            let (mut frozen, mut current) = (0.0, 0.0);
             for j in 0..pw.points.len() - 1 {
                 let (a, b) = (&pw.points[j], &pw.points[j + 1]);
-                if let (
-                    exo_msk::path::PathEntrySource::Wrap { wrap: wa, end: 0 },
-                    exo_msk::path::PathEntrySource::Wrap { wrap: wb, end: 1 },
-                ) = (a.source, b.source)
-                {
-                    assert_eq!(wa, wb);
-                    continue;
+                match (a.source, b.source) {
+                    (PathEntrySource::Wrap { wrap: wa, end: 0 }, PathEntrySource::Wrap { wrap: wb, end: 1 }) => {
+                        assert_eq!(wa, wb);
+                        frozen += pw.wrap_length_m[wb];
+                        current += pw.wrap_length_m[wb];
+                    }
+                    _ => {
+                        frozen += (b.frozen_in_ground_m - a.frozen_in_ground_m).norm();
+                        current += (b.location_in_ground_m - a.location_in_ground_m).norm();
+                    }
                 }
-                poly += (b.location_in_ground_m - a.location_in_ground_m).norm();
             }
-            let arcs: f64 = (0..3).filter(|w| pw.wrap_in_path[*w]).map(|_| 0.0).sum();
-            let _ = arcs;
-            if pw.wrap_in_path[1] && pw.wrap_in_path[2] {
+            // the reported length is the frozen-location sum, to round-off
+            assert!((pw.length_m - frozen).abs() < 1e-15, "{} vs {frozen}", pw.length_m);
+            if pw.wrap_in_path[hh] && pw.wrap_in_path[glen] {
                 n_both += 1;
+                max_gap = max_gap.max((current - frozen).abs());
             }
-            let straight_current: f64 = poly;
-            let straight_frozen: f64 = (0..pw.points.len() - 1)
-                .filter(|&j| {
-                    !matches!(
-                        (pw.points[j].source, pw.points[j + 1].source),
-                        (
-                            exo_msk::path::PathEntrySource::Wrap { end: 0, .. },
-                            exo_msk::path::PathEntrySource::Wrap { end: 1, .. }
-                        )
-                    )
-                })
-                .map(|j| (pw.points[j + 1].frozen_in_ground_m - pw.points[j].frozen_in_ground_m).norm())
-                .sum();
-            max_gap = max_gap.max((straight_current - straight_frozen).abs());
         }
     }
-    eprintln!("TRIlong: both TRIlonghh and TRIlongglen wrap at {n_both} poses; max |frozen - current| straight length = {max_gap:.2e} m");
-    assert!(n_both > 0);
+    eprintln!(
+        "TRIlong: both TRIlonghh and TRIlongglen wrap at {n_both} of 320 poses, up to {max_passes} passes; \
+         max |final polyline - reported length| = {max_gap:.2e} m"
+    );
+    assert!(n_both > 20);
+    assert!(max_gap > 1e-3 && max_gap < 1e-2);
 }

@@ -76,6 +76,8 @@ pub struct PathWorkspace {
     pub points: Vec<PathEntry>,
     /// Per PathWrap (in PathWrapSet order): whether it is in the final path.
     pub wrap_in_path: Vec<bool>,
+    /// Per PathWrap: its arc length on the surface, m (meaningful where `wrap_in_path`).
+    pub wrap_length_m: Vec<f64>,
     /// Number of applyWrapObjects passes of the last evaluation.
     pub passes: usize,
     // scratch, sized by `new`
@@ -85,7 +87,6 @@ pub struct PathWorkspace {
     point_loc: Vec<V3>,
     point_dloc: Vec<V3>,
     wrap_pts: Vec<[WrapPointState; 2]>,
-    wrap_length: Vec<f64>,
     order: Vec<usize>,
     result: Vec<WrapCode>,
 }
@@ -123,7 +124,7 @@ impl PathWorkspace {
             point_loc: vec![z; n],
             point_dloc: vec![z; n],
             wrap_pts: vec![[WrapPointState::default(); 2]; w],
-            wrap_length: vec![0.0; w],
+            wrap_length_m: vec![0.0; w],
             order: Vec::with_capacity(w),
             result: vec![WrapCode::NoWrap; w],
         }
@@ -319,7 +320,7 @@ impl Eval<'_> {
                 (Some(wa), Some(wb)) if wa == wb => {
                     // the arc length is held by the second wrap point of a PathWrap
                     if let Entry::Wrap(w, 1) = b {
-                        length += pw.wrap_length[w];
+                        length += pw.wrap_length_m[w];
                     }
                 }
                 _ => {
@@ -441,7 +442,7 @@ impl Eval<'_> {
                 if let Some((at, r1_B, r2_B, len)) = best {
                     pw.wrap_pts[w][0].location_in_body = r1_B;
                     pw.wrap_pts[w][1].location_in_body = r2_B;
-                    pw.wrap_length[w] = len;
+                    pw.wrap_length_m[w] = len;
                     pw.seq.insert(at, Entry::Wrap(w, 0));
                     pw.seq.insert(at + 1, Entry::Wrap(w, 1));
                 }
