@@ -155,3 +155,31 @@ fn massless_body_gets_zero_inertia_and_bad_inertia_is_replaced() {
     assert_eq!(i, [want, want, want, 0.0, 0.0, 0.0]);
     assert!(d.diagnostics.iter().any(|x| x.message.contains("invalid inertia")));
 }
+
+#[test]
+fn legacy_transform_axis_set_is_completed_with_independent_axes() {
+    let text = std::fs::read_to_string(data("legacy_v20000.osim")).unwrap();
+    let custom = r#"<CustomJoint name="pivot">
+							<TransformAxisSet>
+								<objects>
+									<TransformAxis name="">
+										<is_rotation>true</is_rotation>
+										<coordinate>swing</coordinate>
+										<axis>0 0 2</axis>
+									</TransformAxis>
+								</objects>
+							</TransformAxisSet>"#;
+    let t = text.replace("<PinJoint name=\"pivot\">", custom).replace("</PinJoint>", "</CustomJoint>");
+    let d = parse_model(&t, "tas.osim", &ReadOptions { strict: true }).unwrap();
+    let JointKindDoc::Custom { axes } = &d.joint("pivot").unwrap().kind else { panic!() };
+    let names: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
+    assert_eq!(names, ["rotation1", "rotation2", "rotation3", "translation1", "translation2", "translation3"]);
+    assert_eq!(axes[0].coordinates, ["swing"]);
+    assert_eq!(axes[0].axis, [0.0, 0.0, 2.0]);
+    assert_eq!(axes[0].function, FunctionDoc::Linear { slope: 1.0, intercept: 0.0 });
+    // one rotation given: a2 = y (not parallel to z), a3 = normalise(a2 x a1) = x
+    assert_eq!(axes[1].axis, [0.0, 1.0, 0.0]);
+    assert_eq!(axes[2].axis, [1.0, 0.0, 0.0]);
+    assert_eq!(axes[2].function, FunctionDoc::Constant(0.0));
+    assert_eq!([axes[3].axis, axes[4].axis, axes[5].axis], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+}
