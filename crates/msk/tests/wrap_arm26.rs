@@ -451,3 +451,36 @@ fn trilong_multi_wrap_passes_and_frozen_locations() {
     assert!(n_both > 20);
     assert!(max_gap > 1e-3 && max_gap < 1e-2);
 }
+
+#[test]
+fn lengthening_speed_is_moment_arm_times_speed() {
+    // L̇ = Σ ŝ·Δv and the force-method moment arms use the same directions: L̇ = -Σ_c r_c u_c
+    // (exact unless stale frozen locations make a same-body segment's ŝ·Δv non-zero)
+    let Some(shared) = shared() else { return };
+    let model = load(&shared, "arm26.osim");
+    let mut arm = Arm::new(&model);
+    let mut worst = 0.0f64;
+    let mut n = 0;
+    for i in 0..10 {
+        for k in 0..14 {
+            let q = [-1.4 + 0.45 * i as f64, -0.4 + 0.5 * k as f64];
+            let u = [0.7 - 0.1 * i as f64, -1.3 + 0.2 * k as f64];
+            arm.eval(&model, &q);
+            exo_msk::multibody::update_velocities(&model, &u, &mut arm.kin);
+            for p in 0..model.paths.len() {
+                let v = exo_msk::path::update_path_speed(&model, PathId::from_index(p), &u, &arm.kin, &mut arm.pws[p]);
+                assert_eq!(v.to_bits(), arm.pws[p].speed_m_per_s.to_bits());
+                let multi = arm.pws[p].wrap_in_path.iter().filter(|w| **w).count() > 1;
+                let r0 = arm.moment_arm(&model, p, 0);
+                let r1 = arm.moment_arm(&model, p, 1);
+                let err = (v + r0 * u[0] + r1 * u[1]).abs();
+                if !multi {
+                    worst = worst.max(err);
+                    n += 1;
+                }
+            }
+        }
+    }
+    eprintln!("{n} path speeds: max |L̇ + Σ r u| = {worst:.2e} m/s");
+    assert!(worst < 1e-12);
+}
