@@ -283,3 +283,60 @@ fn warm_start_along_a_trajectory() {
     }
     eprintln!("warm-started 2-equality trajectory: {:.2} iterations per solve", total_warm as f64 / 100.0);
 }
+
+#[test]
+fn degenerate_structures() {
+    let mut opt = StaticOptimizer::new(3, 8);
+    // duplicated (consistent) equality rows: rank-deficient A
+    let row = [10.0, -5.0, 3.0, 8.0, 0.0, 2.0];
+    let mut a = row.to_vec();
+    a.extend_from_slice(&row);
+    let b = [7.0, 7.0];
+    let (l, u) = ([0.01; 6], [1.0; 6]);
+    let prob = SoProblem::new(2, 6, &a, &b, &l, &u).unwrap();
+    let mut x = [0.0; 6];
+    let out = opt.solve(&prob, &mut x);
+    assert_eq!(out.status, SoStatus::Optimal, "{out:?}");
+    let prob1 = SoProblem::new(1, 6, &row, &b[..1], &l, &u).unwrap();
+    let mut x1 = [0.0; 6];
+    opt.solve(&prob1, &mut x1);
+    assert!(max_abs_diff(&x, &x1) <= 1e-10, "{x:?} vs {x1:?}");
+    // duplicated but inconsistent rows: infeasible, residual split evenly (least squares)
+    let b = [7.0, 9.0];
+    let prob = SoProblem::new(2, 6, &a, &b, &l, &u).unwrap();
+    let out = opt.solve(&prob, &mut x);
+    assert!(matches!(out.status, SoStatus::Infeasible { .. }), "{out:?}");
+    let r = opt.residual();
+    assert!((r[0] + 1.0).abs() <= 1e-9 && (r[1] - 1.0).abs() <= 1e-9, "{r:?}");
+    // no equalities: the objective alone
+    let prob = SoProblem::new(0, 6, &[], &[], &l, &u).unwrap();
+    let out = opt.solve(&prob, &mut x);
+    assert_eq!(out.status, SoStatus::Optimal);
+    assert_eq!(x, [0.01; 6]);
+    // all-zero A with b = 0 (feasible) and b != 0 (infeasible)
+    let z = [0.0; 12];
+    let prob = SoProblem::new(2, 6, &z, &[0.0, 0.0], &l, &u).unwrap();
+    assert_eq!(opt.solve(&prob, &mut x).status, SoStatus::Optimal);
+    let prob = SoProblem::new(2, 6, &z, &[1.0, 0.0], &l, &u).unwrap();
+    assert!(matches!(opt.solve(&prob, &mut x).status, SoStatus::Infeasible { .. }));
+}
+
+#[test]
+fn iteration_counts_by_exponent() {
+    let mut rng = Rng(0x5eed_0006);
+    for &p in &[1.5, 2.0, 3.0] {
+        let mut fast = StaticOptimizer::new(3, 43).with_warm_start(false);
+        let (mut worst, mut total, mut n) = (0, 0, 0);
+        for case in 0..90 {
+            let n_eq = 1 + case % 3;
+            let n_mus = rng.int(6, 40);
+            let d = random_feasible(&mut rng, n_eq, n_mus, case % 4 == 0, false);
+            let (_, out, _) = solve(&mut fast, &d, p);
+            assert_eq!(out.status, SoStatus::Optimal, "p {p} case {case}: {out:?}");
+            worst = worst.max(out.iterations);
+            total += out.iterations;
+            n += 1;
+        }
+        eprintln!("p = {p}: cold-start iterations mean {:.1}, max {worst}", total as f64 / n as f64);
+    }
+}
