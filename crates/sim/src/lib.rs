@@ -1,1 +1,3 @@
 //! Closed-loop orchestration, scenarios and the paper's study.
+
+pub mod results;
