@@ -1,5 +1,71 @@
-//! The exoloop command-line tool.
+//! `exoloop`: closed-loop simulation of a human wearing an assistive device, with OpenSim-grade
+//! physics. See the README for the commands; every command exits non-zero with a message that
+//! names the file, element or column at fault, and leaves no half-written output.
 
-fn main() {
-    println!("exoloop");
+mod analyze;
+mod common;
+mod forward;
+mod geometry;
+mod inverse_dynamics;
+mod model_cmd;
+mod static_optimization;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// exoloop: OpenSim models in, closed-loop human + exosuit simulations out, in milliseconds.
+#[derive(Parser, Debug)]
+#[command(name = "exoloop", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Describe a model: bodies, joints, coordinates, muscles, wrap objects.
+    Model(model_cmd::ModelCmd),
+    /// Muscle path lengths and moment arms at given poses.
+    Geometry(geometry::GeometryCmd),
+    /// Forward dynamics under given excitations.
+    Forward(forward::ForwardCmd),
+    /// Generalised forces that reproduce a motion (OpenSim's Inverse Dynamics tool).
+    InverseDynamics(inverse_dynamics::InverseDynamicsCmd),
+    /// Muscle activations that reproduce a motion (OpenSim's Static Optimization).
+    StaticOptimization(static_optimization::StaticOptimizationCmd),
+    /// Metabolics and joint reactions along a states file (OpenSim's Analyze tool).
+    Analyze(analyze::AnalyzeCmd),
+    /// The paper's 12 closed-loop simulations (Sambhav et al. 2022), with a report.
+    Study(StudyCmd),
+}
+
+/// Arguments of `exoloop study`.
+#[derive(clap::Args, Debug)]
+struct StudyCmd {
+    /// Output folder.
+    #[arg(long, default_value = "results/study")]
+    out: std::path::PathBuf,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Model(c) => model_cmd::run(c),
+        Command::Geometry(c) => geometry::run(c),
+        Command::Forward(c) => forward::run(c),
+        Command::InverseDynamics(c) => inverse_dynamics::run(c),
+        Command::StaticOptimization(c) => static_optimization::run(c),
+        Command::Analyze(c) => analyze::run(c),
+        Command::Study(c) => Err(common::CliError::NotYet(format!(
+            "the closed-loop study is not built yet (issue 4); it would write to {}",
+            c.out.display()
+        ))),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("exoloop: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }

@@ -189,11 +189,7 @@ impl CubicSpline {
         let k = lo;
         let dx = x - self.x[k];
         let (b, c, d) = (self.b[k], self.c[k], self.d[k]);
-        [
-            self.y[k] + dx * (b + dx * (c + dx * d)),
-            b + 2.0 * c * dx + 3.0 * d * dx * dx,
-            2.0 * c + 6.0 * d * dx,
-        ]
+        [self.y[k] + dx * (b + dx * (c + dx * d)), b + 2.0 * c * dx + 3.0 * d * dx * dx, 2.0 * c + 6.0 * d * dx]
     }
 }
 

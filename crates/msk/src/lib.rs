@@ -7,12 +7,20 @@
 //! doi:10.1109/TBME.2007.901024): Thelen 2003 muscles, SIMM/OpenSim path wrapping,
 //! function-based mobilizers and Simbody's Runge-Kutta-Merson integrator.
 
+pub mod forward;
 pub mod function;
 pub mod ids;
 pub mod integrate;
 pub mod model;
+pub mod motion;
 pub mod multibody;
 pub mod muscle;
 pub mod path;
 pub mod signal;
 pub mod spatial;
+pub mod state;
+pub mod workspace;
+
+pub use model::Model;
+pub use state::State;
+pub use workspace::Workspace;

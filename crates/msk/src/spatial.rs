@@ -25,10 +25,8 @@ impl Default for Transform {
 
 impl Transform {
     /// The identity transform.
-    pub const IDENTITY: Transform = Transform {
-        R: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
-        p: Vector3::new(0.0, 0.0, 0.0),
-    };
+    pub const IDENTITY: Transform =
+        Transform { R: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), p: Vector3::new(0.0, 0.0, 0.0) };
 
     /// A transform from a rotation and a translation.
     pub fn new(R: Matrix3<f64>, p: Vector3<f64>) -> Self {
@@ -37,29 +35,20 @@ impl Transform {
 
     /// OpenSim's offset-frame convention: body-fixed X-Y-Z angles (radians) and a translation (m).
     pub fn from_xyz_angles(angles_rad: [f64; 3], translation_m: [f64; 3]) -> Self {
-        Self {
-            R: body_fixed_xyz(angles_rad),
-            p: Vector3::from(translation_m),
-        }
+        Self { R: body_fixed_xyz(angles_rad), p: Vector3::from(translation_m) }
     }
 
     /// `X_AC = X_AB * X_BC`.
     #[inline]
     pub fn compose(&self, X_BC: &Transform) -> Transform {
-        Transform {
-            R: self.R * X_BC.R,
-            p: self.p + self.R * X_BC.p,
-        }
+        Transform { R: self.R * X_BC.R, p: self.p + self.R * X_BC.p }
     }
 
     /// `X_BA` from `X_AB`.
     #[inline]
     pub fn inverse(&self) -> Transform {
         let Rt = self.R.transpose();
-        Transform {
-            R: Rt,
-            p: -(Rt * self.p),
-        }
+        Transform { R: Rt, p: -(Rt * self.p) }
     }
 
     /// A point's coordinates in A from its coordinates in B.

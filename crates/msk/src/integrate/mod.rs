@@ -20,7 +20,8 @@ pub trait OdeSystem {
 pub struct MersonSettings {
     /// Relative/absolute accuracy of the weighted RMS error norm (OpenSim default 1e-5).
     pub accuracy: f64,
-    /// Smallest step, s (OpenSim tools: 1e-8).
+    /// Smallest step, s. Default 0 (none), as OpenSim's scripting `Manager`; the tools use 1e-8,
+    /// which cannot step across the jumps of path length where a wrap starts or ends.
     pub min_step_s: f64,
     /// Largest step, s (OpenSim tools: 1).
     pub max_step_s: f64,
@@ -32,7 +33,7 @@ pub struct MersonSettings {
 
 impl Default for MersonSettings {
     fn default() -> Self {
-        Self { accuracy: 1e-5, min_step_s: 1e-8, max_step_s: 1.0, initial_step_s: 0.01, max_attempts: 10_000_000 }
+        Self { accuracy: 1e-5, min_step_s: 0.0, max_step_s: 1.0, initial_step_s: 0.01, max_attempts: 10_000_000 }
     }
 }
 
@@ -180,7 +181,8 @@ impl Merson {
         let mut attempts: u64 = 0;
         while *t < t_end {
             if !self.have_f0 {
-                sys.derivatives(*t, y, &mut self.f0).map_err(|source| IntegratorError::Derivatives { t: *t, source })?;
+                sys.derivatives(*t, y, &mut self.f0)
+                    .map_err(|source| IntegratorError::Derivatives { t: *t, source })?;
                 self.stats.rhs_evaluations += 1;
                 self.have_f0 = true;
             }
@@ -261,7 +263,11 @@ impl Merson {
                 self.h = if limited { self.h.max(newh) } else { newh };
             } else {
                 if h <= self.settings.min_step_s * (1.0 + 1e-12) {
-                    return Err(IntegratorError::MinimumStep { t: t0, min_step_s: self.settings.min_step_s, error_norm: err });
+                    return Err(IntegratorError::MinimumStep {
+                        t: t0,
+                        min_step_s: self.settings.min_step_s,
+                        error_norm: err,
+                    });
                 }
                 self.h = newh;
             }

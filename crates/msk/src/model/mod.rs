@@ -34,5 +34,9 @@
 //   multibody::generalized_forces(model, kin, &forces, out) and add the mobility terms. Test against
 //   geometry_shoulder0.csv through crate::model::compile (from helper osim) once it exists, or build arm26 via
 //   exo_osim::read_model + compile in the test.
+pub mod builtin;
+mod compile;
 mod types;
+pub use builtin::{arm26, arm26_document};
+pub use compile::*;
 pub use types::*;

@@ -418,9 +418,8 @@ impl Model {
             let shift = |mass: f64, r: Vector3<f64>| -> Matrix3<f64> {
                 (Matrix3::identity() * r.dot(&r) - r * r.transpose()) * mass
             };
-            let i = b.inertia_about_com_kg_m2
-                + shift(m0, b.com_in_body_m - com)
-                + shift(mass_kg, location_in_body_m - com);
+            let i =
+                b.inertia_about_com_kg_m2 + shift(m0, b.com_in_body_m - com) + shift(mass_kg, location_in_body_m - com);
             b.com_in_body_m = com;
             b.inertia_about_com_kg_m2 = i;
             b.mass_kg = m;

@@ -155,7 +155,11 @@ pub enum DynamicsError {
 
 /// Solves `M_ff u̇_f = rhs_f` over the unlocked coordinates (locked ones get u̇ = 0) after
 /// [`mass_matrix_and_rhs`]. Cholesky factorisation in the preallocated scratch.
-pub fn solve_accelerations(model: &Model, scratch: &mut DynamicsScratch, udot: &mut [f64]) -> Result<(), DynamicsError> {
+pub fn solve_accelerations(
+    model: &Model,
+    scratch: &mut DynamicsScratch,
+    udot: &mut [f64],
+) -> Result<(), DynamicsError> {
     let n = model.nq();
     scratch.free.clear();
     for (i, c) in model.coordinates.iter().enumerate() {
@@ -276,10 +280,8 @@ pub fn inverse_dynamics(
         let a_com = a + al.cross(&r_c) + w.cross(&w.cross(&r_c));
         let f = a_com * body.mass_kg;
         let n_com = I * al + w.cross(&(I * w));
-        inertial[b] = BodyForce {
-            force: f - applied_body[b].force,
-            moment: n_com + r_c.cross(&f) - applied_body[b].moment,
-        };
+        inertial[b] =
+            BodyForce { force: f - applied_body[b].force, moment: n_com + r_c.cross(&f) - applied_body[b].moment };
     }
     generalized_forces(model, kin, inertial, tau);
     for (t, m) in tau.iter_mut().zip(applied_mobility) {
