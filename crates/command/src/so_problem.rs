@@ -1,0 +1,417 @@
+//! OpenSim's Static Optimization problem assembled from the engine (spec cmc.md §6,
+//! opensim-tools.md §5.1; Anderson & Pandy 2001, J Biomech Eng 123:381,
+//! doi:10.1115/1.1392310).
+//!
+//! At one time with `q`, `u` and the target accelerations `u̇`: minimise `Σ_j |a_j|^p` subject
+//! to `A a = b` over the unlocked coordinates, `min_control <= a_j <= max_control`, where
+//! - `b` is the inverse-dynamics generalised force of each unlocked coordinate
+//!   (`M u̇ + C - τ_gravity - τ_other`, locked coordinates with `u̇ = 0`): what the actuators
+//!   must supply. OpenSim writes the same constraints as `q̈_target = q̈(a)` through forward
+//!   dynamics; over the free coordinates that is `M_ff⁻¹ (A a - b) = 0`, the same feasible set.
+//! - column `j` of `A` is actuator j's generalised force per unit activation: a muscle's moment
+//!   arms times its optimal force, a path actuator's moment arms times its optimal force, a
+//!   coordinate actuator's (or reserve's) optimal force on its coordinate.
+//!
+//! Two ways to get a muscle's optimal force:
+//! - [`SoAssembly::assemble_rigid_tendon`] (OpenSim's StaticOptimization with
+//!   `use_muscle_physiology`): `F_opt = calcInextensibleTendonActiveFiberForce(L, L̇, a = 1)
+//!   = F_iso f_AL(l_M) f_V(v_M) cos φ` with a rigid tendon, no passive force;
+//! - [`SoAssembly::assemble_muscle_state`] (the paper's closed loop): `F_opt = F_iso f_AL f_V
+//!   cos φ` from the current compliant fibre state, and the passive fibre force along the tendon
+//!   moved to the right-hand side: `b -= Σ r_i F_passive,i`.
+
+use crate::static_optimization::{SoError, SoProblem};
+use exo_msk::ids::{CoordinateId, MuscleId};
+use exo_msk::model::{Actuator, Model};
+use exo_msk::multibody::{BodyForce, Kinematics, gravity_forces, inverse_dynamics};
+use exo_msk::workspace::{Stage, Workspace};
+
+/// A reserve actuator added for the optimisation only: an unbounded coordinate actuator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reserve {
+    /// The coordinate it acts on (must be unlocked).
+    pub coordinate: CoordinateId,
+    /// Optimal force: generalised force per unit activation (N m or N).
+    pub optimal_force: f64,
+}
+
+/// What an optimisation variable is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SoVariableKind {
+    /// A muscle's activation.
+    Muscle(MuscleId),
+    /// A path actuator's control (index into `Model::path_actuators`).
+    PathActuator(usize),
+    /// A coordinate actuator's control (index into `Model::coordinate_actuators`).
+    CoordinateActuator(usize),
+    /// A reserve (index into the reserves given to [`SoAssembly::new`]).
+    Reserve(usize),
+}
+
+/// One optimisation variable.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SoVariable {
+    /// Output name: the actuator's name, or `<coord>_reserve` for a reserve.
+    pub name: String,
+    /// What it is.
+    pub kind: SoVariableKind,
+    /// Lower bound (`min_control`; `-inf` for reserves).
+    pub lower: f64,
+    /// Upper bound (`max_control`; `+inf` for reserves).
+    pub upper: f64,
+}
+
+/// Why a problem cannot be set up.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SoAssemblyError {
+    /// A reserve on a locked coordinate.
+    #[error("reserve on `{0}`: the coordinate is locked, so it has no equation to act on")]
+    ReserveOnLocked(String),
+    /// Two reserves on one coordinate.
+    #[error("reserve on `{0}`: given twice")]
+    DuplicateReserve(String),
+    /// A reserve's optimal force is not positive and finite.
+    #[error("reserve on `{coordinate}`: expected an optimal force > 0, found {value}")]
+    ReserveForce {
+        /// Coordinate name.
+        coordinate: String,
+        /// The value given.
+        value: f64,
+    },
+    /// A bad exponent.
+    #[error("activation exponent: expected a finite p > 1, found {0}")]
+    Exponent(f64),
+    /// The workspace has not reached the stage the assembly needs.
+    #[error("the workspace is at stage {found:?}, the assembly needs {needed:?} (realize the state first)")]
+    Stage {
+        /// Needed stage.
+        needed: Stage,
+        /// Stage found.
+        found: Stage,
+    },
+    /// Slice lengths do not match the model.
+    #[error("{what}: expected length {expected}, found {found}")]
+    Length {
+        /// Which input.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Found length.
+        found: usize,
+    },
+}
+
+/// Inverse dynamics with gravity and given mobility forces (multibody.md §6), preallocated.
+#[derive(Clone, Debug)]
+pub struct InverseDynamics {
+    gravity: Vec<BodyForce>,
+    inertial: Vec<BodyForce>,
+    udot: Vec<f64>,
+    tau: Vec<f64>,
+}
+
+impl InverseDynamics {
+    /// Buffers for `model`.
+    pub fn new(model: &Model) -> Self {
+        let nb = model.bodies.len();
+        let nq = model.nq();
+        Self {
+            gravity: vec![BodyForce::default(); nb],
+            inertial: vec![BodyForce::default(); nb],
+            udot: vec![0.0; nq],
+            tau: vec![0.0; nq],
+        }
+    }
+
+    /// The generalised forces (N m or N, by coordinate) the joints must supply so that the model
+    /// at the velocity-stage kinematics `kin` moves with `udot` (locked coordinates' entries of
+    /// `udot` are taken as 0), under gravity and the applied generalised forces
+    /// `other_mobility` (e.g. a device; muscles apply nothing). Locked coordinates get a value
+    /// too: what would hold them.
+    pub fn compute(&mut self, model: &Model, kin: &Kinematics, udot: &[f64], other_mobility: &[f64]) -> &[f64] {
+        for (i, c) in model.coordinates.iter().enumerate() {
+            self.udot[i] = if c.locked { 0.0 } else { udot.get(i).copied().unwrap_or(0.0) };
+        }
+        gravity_forces(model, kin, &mut self.gravity);
+        inverse_dynamics(model, kin, &self.udot, &self.gravity, other_mobility, &mut self.inertial, &mut self.tau);
+        &self.tau
+    }
+
+    /// The result of the last [`InverseDynamics::compute`].
+    pub fn tau(&self) -> &[f64] {
+        &self.tau
+    }
+}
+
+/// The static-optimisation problem of one model, reassembled at every time (no allocation after
+/// [`SoAssembly::new`]).
+#[derive(Clone, Debug)]
+pub struct SoAssembly {
+    free: Vec<CoordinateId>,
+    variables: Vec<SoVariable>,
+    reserves: Vec<Reserve>,
+    exponent: f64,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    optimal_force: Vec<f64>,
+    passive_force: Vec<f64>,
+    zero_mobility: Vec<f64>,
+    id: InverseDynamics,
+}
+
+impl SoAssembly {
+    /// Variables: every actuator of the model that applies force, in control order (muscles,
+    /// path actuators, coordinate actuators; OpenSim removes the others), then the `reserves`;
+    /// equations: the unlocked coordinates in tree order; objective `Σ |a_j|^exponent`.
+    pub fn new(model: &Model, reserves: &[Reserve], exponent: f64) -> Result<Self, SoAssemblyError> {
+        if !(exponent > 1.0 && exponent.is_finite()) {
+            return Err(SoAssemblyError::Exponent(exponent));
+        }
+        let free: Vec<CoordinateId> =
+            (0..model.nq()).filter(|&c| !model.coordinates[c].locked).map(CoordinateId::from_index).collect();
+        let mut variables = Vec::new();
+        for (i, act) in model.actuators.iter().enumerate() {
+            let name = model.names.actuators.get(i).cloned().unwrap_or_default();
+            let (kind, applies, lower, upper) = match *act {
+                Actuator::Muscle(m) => {
+                    let mu = &model.muscles[m.index()];
+                    (SoVariableKind::Muscle(m), mu.applies_force, mu.min_control, mu.max_control)
+                }
+                Actuator::PathActuator(k) => {
+                    let pa = &model.path_actuators[k];
+                    (SoVariableKind::PathActuator(k), pa.applies_force, pa.min_control, pa.max_control)
+                }
+                Actuator::CoordinateActuator(k) => {
+                    let ca = &model.coordinate_actuators[k];
+                    (SoVariableKind::CoordinateActuator(k), ca.applies_force, ca.min_control, ca.max_control)
+                }
+            };
+            if applies {
+                variables.push(SoVariable { name, kind, lower, upper });
+            }
+        }
+        for (r, res) in reserves.iter().enumerate() {
+            let cname = model.coordinates[res.coordinate.index()].name.clone();
+            if model.coordinates[res.coordinate.index()].locked {
+                return Err(SoAssemblyError::ReserveOnLocked(cname));
+            }
+            if reserves[..r].iter().any(|o| o.coordinate == res.coordinate) {
+                return Err(SoAssemblyError::DuplicateReserve(cname));
+            }
+            if !(res.optimal_force > 0.0 && res.optimal_force.is_finite()) {
+                return Err(SoAssemblyError::ReserveForce { coordinate: cname, value: res.optimal_force });
+            }
+            variables.push(SoVariable {
+                name: format!("{cname}_reserve"),
+                kind: SoVariableKind::Reserve(r),
+                lower: f64::NEG_INFINITY,
+                upper: f64::INFINITY,
+            });
+        }
+        let (n_eq, n_var) = (free.len(), variables.len());
+        Ok(Self {
+            lower: variables.iter().map(|v| v.lower).collect(),
+            upper: variables.iter().map(|v| v.upper).collect(),
+            free,
+            variables,
+            reserves: reserves.to_vec(),
+            exponent,
+            a: vec![0.0; n_eq * n_var],
+            b: vec![0.0; n_eq],
+            optimal_force: vec![0.0; n_var],
+            passive_force: vec![0.0; n_var],
+            zero_mobility: vec![0.0; model.nq()],
+            id: InverseDynamics::new(model),
+        })
+    }
+
+    /// The unlocked coordinates, one equation each, in order.
+    pub fn free_coordinates(&self) -> &[CoordinateId] {
+        &self.free
+    }
+    /// The variables, in order.
+    pub fn variables(&self) -> &[SoVariable] {
+        &self.variables
+    }
+    /// Number of equations.
+    pub fn n_eq(&self) -> usize {
+        self.free.len()
+    }
+    /// Number of variables.
+    pub fn n_var(&self) -> usize {
+        self.variables.len()
+    }
+    /// The exponent p.
+    pub fn exponent(&self) -> f64 {
+        self.exponent
+    }
+    /// A, row-major `n_eq × n_var` (N m or N per unit activation).
+    pub fn a(&self) -> &[f64] {
+        &self.a
+    }
+    /// b: the generalised forces the variables must produce, per free coordinate.
+    pub fn b(&self) -> &[f64] {
+        &self.b
+    }
+    /// The optimal force of each variable at the last assembly (N, or N m / N for coordinate
+    /// actuators and reserves): its force at activation 1.
+    pub fn optimal_forces(&self) -> &[f64] {
+        &self.optimal_force
+    }
+    /// The passive fibre force along the tendon of each muscle variable at the last assembly
+    /// (N; 0 for the rigid-tendon problem and for other variables).
+    pub fn passive_forces(&self) -> &[f64] {
+        &self.passive_force
+    }
+    /// The inverse-dynamics generalised forces of every coordinate at the last assembly.
+    pub fn inverse_dynamics_forces(&self) -> &[f64] {
+        self.id.tau()
+    }
+
+    /// The problem to hand to [`crate::StaticOptimizer::solve`].
+    pub fn problem(&self) -> Result<SoProblem<'_>, SoError> {
+        SoProblem::new(self.n_eq(), self.n_var(), &self.a, &self.b, &self.lower, &self.upper)?
+            .with_exponent(self.exponent)
+    }
+
+    /// Actuator force of each variable at activations `x`: `x_j F_opt,j` (N; N m or N for
+    /// coordinate actuators and reserves), without passive force, as OpenSim's `_force` output.
+    pub fn forces(&self, x: &[f64], out: &mut [f64]) {
+        for ((o, &xi), &f) in out.iter_mut().zip(x).zip(&self.optimal_force) {
+            *o = xi * f;
+        }
+    }
+
+    /// Residual `b - A x` per free coordinate (N m or N).
+    pub fn residual(&self, x: &[f64], out: &mut [f64]) {
+        let n = self.n_var();
+        for (k, o) in out.iter_mut().enumerate().take(self.n_eq()) {
+            let row = &self.a[k * n..(k + 1) * n];
+            *o = self.b[k] - row.iter().zip(x).map(|(a, x)| a * x).sum::<f64>();
+        }
+    }
+
+    fn check(
+        &self,
+        model: &Model,
+        ws: &Workspace,
+        needed: Stage,
+        udot: &[f64],
+        other_mobility: Option<&[f64]>,
+    ) -> Result<(), SoAssemblyError> {
+        if ws.stage() < needed {
+            return Err(SoAssemblyError::Stage { needed, found: ws.stage() });
+        }
+        let nq = model.nq();
+        if udot.len() != nq {
+            return Err(SoAssemblyError::Length { what: "udot", expected: nq, found: udot.len() });
+        }
+        if let Some(m) = other_mobility {
+            if m.len() != nq {
+                return Err(SoAssemblyError::Length { what: "other_mobility", expected: nq, found: m.len() });
+            }
+        }
+        Ok(())
+    }
+
+    /// OpenSim's StaticOptimization at one time (`use_muscle_physiology` true): `ws` realised to
+    /// the velocity stage at the motion's `q`, `u`; `udot` the target accelerations;
+    /// `other_mobility` generalised forces applied by something else (None: nothing).
+    /// Muscle optimal force = rigid-tendon active fibre force along the tendon at activation 1.
+    pub fn assemble_rigid_tendon(
+        &mut self,
+        model: &Model,
+        ws: &Workspace,
+        udot: &[f64],
+        other_mobility: Option<&[f64]>,
+    ) -> Result<(), SoAssemblyError> {
+        self.check(model, ws, Stage::Velocity, udot, other_mobility)?;
+        for (j, v) in self.variables.iter().enumerate() {
+            self.passive_force[j] = 0.0;
+            if let SoVariableKind::Muscle(m) = v.kind {
+                let mu = &model.muscles[m.index()];
+                let pw = &ws.paths[mu.path.index()];
+                self.optimal_force[j] =
+                    mu.model.inextensible_tendon_active_fiber_force(pw.length_m, pw.speed_m_per_s, 1.0);
+            }
+        }
+        self.fill(model, ws, udot, other_mobility);
+        Ok(())
+    }
+
+    /// The paper's closed-loop variant: `ws` realised to the dynamics stage at the current state
+    /// (compliant fibres): muscle optimal force `F_iso f_AL f_V cos φ` from the current fibre
+    /// length and velocity, and the passive fibre force along the tendon taken off `b`.
+    pub fn assemble_muscle_state(
+        &mut self,
+        model: &Model,
+        ws: &Workspace,
+        udot: &[f64],
+        other_mobility: Option<&[f64]>,
+    ) -> Result<(), SoAssemblyError> {
+        self.check(model, ws, Stage::Dynamics, udot, other_mobility)?;
+        for (j, v) in self.variables.iter().enumerate() {
+            self.passive_force[j] = 0.0;
+            if let SoVariableKind::Muscle(m) = v.kind {
+                let mu = &model.muscles[m.index()];
+                let s = &ws.muscles[m.index()];
+                self.optimal_force[j] = mu.model.params().max_isometric_force_n
+                    * s.active_force_length_multiplier
+                    * s.force_velocity_multiplier
+                    * s.cos_pennation_angle;
+                self.passive_force[j] = s.passive_fiber_force_along_tendon_n;
+            }
+        }
+        self.fill(model, ws, udot, other_mobility);
+        Ok(())
+    }
+
+    /// Optimal forces of the non-muscle variables, A, and b (after the muscle forces are set).
+    fn fill(&mut self, model: &Model, ws: &Workspace, udot: &[f64], other_mobility: Option<&[f64]>) {
+        let nq = model.nq();
+        let n = self.variables.len();
+        let mobility = other_mobility.unwrap_or(&self.zero_mobility);
+        let tau = self.id.compute(model, &ws.kin, udot, mobility);
+        for (k, &c) in self.free.iter().enumerate() {
+            self.b[k] = tau[c.index()];
+        }
+        for (j, v) in self.variables.iter().enumerate() {
+            match v.kind {
+                SoVariableKind::Muscle(m) => {
+                    let p = model.muscles[m.index()].path.index();
+                    let f = self.optimal_force[j];
+                    let passive = self.passive_force[j];
+                    for (k, &c) in self.free.iter().enumerate() {
+                        let r = ws.moment_arms[p * nq + c.index()];
+                        self.a[k * n + j] = r * f;
+                        self.b[k] -= r * passive;
+                    }
+                }
+                SoVariableKind::PathActuator(pa) => {
+                    let p = model.path_actuators[pa].path.index();
+                    let f = model.path_actuators[pa].optimal_force_n;
+                    self.optimal_force[j] = f;
+                    for (k, &c) in self.free.iter().enumerate() {
+                        self.a[k * n + j] = ws.moment_arms[p * nq + c.index()] * f;
+                    }
+                }
+                SoVariableKind::CoordinateActuator(ca) => {
+                    let act = &model.coordinate_actuators[ca];
+                    self.optimal_force[j] = act.optimal_force;
+                    for (k, &c) in self.free.iter().enumerate() {
+                        self.a[k * n + j] = if c == act.coordinate { act.optimal_force } else { 0.0 };
+                    }
+                }
+                SoVariableKind::Reserve(r) => {
+                    let res = self.reserves[r];
+                    self.optimal_force[j] = res.optimal_force;
+                    for (k, &c) in self.free.iter().enumerate() {
+                        self.a[k * n + j] = if c == res.coordinate { res.optimal_force } else { 0.0 };
+                    }
+                }
+            }
+        }
+    }
+}
