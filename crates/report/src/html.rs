@@ -135,6 +135,26 @@ pub fn report_html(
         );
     }
     h.push_str("</tbody></table>\n");
+    let extra = results.extra_summary();
+    if !extra.is_empty() {
+        h.push_str("<h3>Additional measures (not in the paper's table)</h3>\n<table><thead><tr><th>speed</th>\
+             <th class=\"n\">load (kg)</th><th>measure</th><th class=\"n\">unassisted RMS</th><th class=\"n\">assisted RMS</th>\
+             <th class=\"n\">reduction %</th></tr></thead><tbody>\n");
+        for r in &extra {
+            let _ = writeln!(
+                h,
+                "<tr><td>{}</td>{}<td>{}{}</td>{}{}{}</tr>",
+                r.speed,
+                num_cell(&format_load_kg(r.load_kg), ""),
+                esc(r.measure.column()),
+                esc(&unit_suffix(r.measure)),
+                num_cell(&sig(r.unassisted_rms, 4), ""),
+                num_cell(&sig(r.assisted_rms, 4), ""),
+                num_cell(&fixed(r.reduction_percent, 1), "ours"),
+            );
+        }
+        h.push_str("</tbody></table>\n");
+    }
     h.push_str("<h3>Known causes of difference</h3>\n<ul>");
     for d in KNOWN_DIFFERENCES {
         let _ = write!(h, "<li>{}</li>", esc(d));
@@ -172,16 +192,18 @@ pub fn report_html(
     // runs
     h.push_str("<section><h2>Runs: tracking, feasibility, timing</h2>\n");
     h.push_str("<table><thead><tr><th>condition</th><th class=\"n\">samples</th><th class=\"n\">tracking RMS (mrad)</th>\
-         <th class=\"n\">tracking max (mrad)</th><th class=\"n\">infeasible SO steps</th><th class=\"n\">wall time (ms)</th></tr></thead><tbody>\n");
+         <th class=\"n\">tracking max (mrad)</th><th class=\"n\">infeasible SO steps</th><th class=\"n\">metabolic energy (J)</th>\
+         <th class=\"n\">wall time (ms)</th></tr></thead><tbody>\n");
     for c in &results.conditions {
         let _ = writeln!(
             h,
-            "<tr><td><code>{}</code></td>{}{}{}{}{}</tr>",
+            "<tr><td><code>{}</code></td>{}{}{}{}{}{}</tr>",
             esc(&c.key.file_stem()),
             num_cell(&c.n_samples().to_string(), ""),
             num_cell(&fixed(c.tracking_rms_rad * 1e3, 3), ""),
             num_cell(&fixed(c.tracking_max_rad * 1e3, 3), ""),
             num_cell(&c.infeasible_steps.to_string(), ""),
+            num_cell(&opt_fixed(c.metabolic_energy_j(), 2), ""),
             num_cell(&fixed(c.wall_s * 1e3, 2), ""),
         );
     }

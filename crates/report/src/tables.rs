@@ -180,6 +180,26 @@ pub fn summary_markdown(results: &StudyResults, summary: &[SummaryRow], peaks: &
         );
     }
 
+    let extra = results.extra_summary();
+    if !extra.is_empty() {
+        let _ = writeln!(s, "\n## Additional measures (not in the paper's table)\n");
+        let _ = writeln!(s, "| speed | load (kg) | measure | unassisted RMS | assisted RMS | reduction % |");
+        let _ = writeln!(s, "|---|---:|---|---:|---:|---:|");
+        for r in &extra {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {}{} | {} | {} | {} |",
+                r.speed,
+                format_load_kg(r.load_kg),
+                r.measure.column(),
+                unit_suffix(r.measure),
+                sig(r.unassisted_rms, 4),
+                sig(r.assisted_rms, 4),
+                fixed(r.reduction_percent, 1)
+            );
+        }
+    }
+
     let _ = writeln!(s, "\n## Peak forces over the assisted motion (N)\n");
     let _ = writeln!(
         s,
@@ -204,18 +224,19 @@ pub fn summary_markdown(results: &StudyResults, summary: &[SummaryRow], peaks: &
     let _ = writeln!(s, "\n## Runs: tracking error, infeasible steps, timing\n");
     let _ = writeln!(
         s,
-        "| condition | samples | tracking RMS (mrad) | tracking max (mrad) | infeasible SO steps | wall time (ms) |"
+        "| condition | samples | tracking RMS (mrad) | tracking max (mrad) | infeasible SO steps | metabolic energy (J) | wall time (ms) |"
     );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|");
     for c in &results.conditions {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             c.key.file_stem(),
             c.n_samples(),
             fixed(c.tracking_rms_rad * 1e3, 3),
             fixed(c.tracking_max_rad * 1e3, 3),
             c.infeasible_steps,
+            opt_fixed(c.metabolic_energy_j(), 2),
             fixed(c.wall_s * 1e3, 2)
         );
     }

@@ -55,15 +55,22 @@ fn writes_every_file_with_exact_headers() {
     assert_eq!(peaks.lines().count(), 1 + 6);
 
     let muscles: Vec<String> = common::MUSCLES.iter().map(|s| s.to_string()).collect();
-    let expected = required_columns(&muscles).join(",");
+    let expected = required_columns(&muscles).join(",") + ",biceps_activation,metabolic_rate_no_basal";
     let csv = read(&dir.join("fast_2kg_assisted.csv"));
     assert_eq!(csv.lines().next(), Some(expected.as_str()));
     assert!(expected.starts_with("time,q_ref,r_elbow_flex,r_elbow_flex_speed,TRIlong_activation,"));
-    assert!(expected.ends_with(",flexor_activation,muscle_moment,device_moment,joint_reaction_force,flexor_tension,extensor_tension,strap_normal_force,strap_shear_force,metabolic_rate,so_status"));
+    assert!(expected.ends_with(",flexor_activation,muscle_moment,device_moment,joint_reaction_force,flexor_tension,extensor_tension,strap_normal_force,strap_shear_force,metabolic_rate,so_status,biceps_activation,metabolic_rate_no_basal"));
     assert_eq!(csv.lines().count(), 1 + 121);
 
     let md = read(&dir.join("summary.md"));
-    for needle in ["| Flexor activation | fast |", "Peak forces", "tracking RMS (mrad)", "infeasible", "73.72"] {
+    for needle in [
+        "| Flexor activation | fast |",
+        "Peak forces",
+        "tracking RMS (mrad)",
+        "infeasible",
+        "73.72",
+        "metabolic_rate_no_basal (W)",
+    ] {
         assert!(md.contains(needle), "summary.md lacks {needle:?}");
     }
 }

@@ -125,6 +125,11 @@ pub fn format_load_kg(load_kg: f64) -> String {
     format!("{load_kg}")
 }
 
+/// Optional column (after the required ones): mean activation of BIClong and BICshort only.
+pub const BICEPS_ACTIVATION: &str = "biceps_activation";
+/// Optional column (after the required ones): metabolic rate without the basal term, W.
+pub const METABOLIC_RATE_NO_BASAL: &str = "metabolic_rate_no_basal";
+
 /// Column names that come before the per-muscle columns, in order.
 pub const LEADING_COLUMNS: [&str; 4] = ["time", "q_ref", "r_elbow_flex", "r_elbow_flex_speed"];
 
@@ -303,6 +308,22 @@ impl ConditionResult {
         self.column(name).and_then(max_abs)
     }
 
+    /// Time integral of a column over the run by the trapezoidal rule on the `time` column
+    /// (unit of the column times s; e.g. J for `metabolic_rate`). `None` if either column is absent
+    /// or has fewer than 2 samples.
+    pub fn integral(&self, name: &str) -> Option<f64> {
+        let (t, x) = (self.column("time")?, self.column(name)?);
+        if t.len() < 2 || x.len() != t.len() {
+            return None;
+        }
+        Some(t.windows(2).zip(x.windows(2)).map(|(t, x)| 0.5 * (x[0] + x[1]) * (t[1] - t[0])).sum())
+    }
+
+    /// Metabolic energy over the run, J (integral of `metabolic_rate`, basal included).
+    pub fn metabolic_energy_j(&self) -> Option<f64> {
+        self.integral("metabolic_rate")
+    }
+
     /// Check the required columns are present in order and all columns have the same length.
     pub fn validate(&self) -> Result<(), ResultsError> {
         let stem = self.key.file_stem();
@@ -361,12 +382,20 @@ pub enum Measure {
     JointReactionForce,
     /// Whole-model metabolic rate (Umberger 2010, basal included), W.
     MetabolicRate,
+    /// Mean activation of BIClong and BICshort (optional column [`BICEPS_ACTIVATION`]).
+    BicepsActivation,
+    /// Metabolic rate without the basal term, W (optional column [`METABOLIC_RATE_NO_BASAL`]).
+    MetabolicRateNoBasal,
 }
 
 impl Measure {
     /// All four, in the paper's order.
     pub const ALL: [Measure; 4] =
         [Measure::FlexorActivation, Measure::MuscleMoment, Measure::JointReactionForce, Measure::MetabolicRate];
+
+    /// Further measures the spec asks to report beside the table (computed where their optional
+    /// columns exist; not part of `summary.csv`).
+    pub const EXTRA: [Measure; 2] = [Measure::BicepsActivation, Measure::MetabolicRateNoBasal];
 
     /// The column it is computed from (also its name in `summary.csv`).
     pub fn column(self) -> &'static str {
@@ -375,12 +404,14 @@ impl Measure {
             Measure::MuscleMoment => "muscle_moment",
             Measure::JointReactionForce => "joint_reaction_force",
             Measure::MetabolicRate => "metabolic_rate",
+            Measure::BicepsActivation => BICEPS_ACTIVATION,
+            Measure::MetabolicRateNoBasal => METABOLIC_RATE_NO_BASAL,
         }
     }
 
     /// Parse a column name back to a measure.
     pub fn parse(s: &str) -> Option<Measure> {
-        Measure::ALL.into_iter().find(|m| m.column() == s)
+        Measure::ALL.into_iter().chain(Measure::EXTRA).find(|m| m.column() == s)
     }
 
     /// Display name with the paper's wording.
@@ -390,16 +421,18 @@ impl Measure {
             Measure::MuscleMoment => "Joint (muscle) moment",
             Measure::JointReactionForce => "Joint reaction force",
             Measure::MetabolicRate => "Metabolic rate",
+            Measure::BicepsActivation => "Biceps activation",
+            Measure::MetabolicRateNoBasal => "Metabolic rate without basal",
         }
     }
 
     /// Unit of the RMS values (`""` for dimensionless).
     pub fn unit(self) -> &'static str {
         match self {
-            Measure::FlexorActivation => "",
+            Measure::FlexorActivation | Measure::BicepsActivation => "",
             Measure::MuscleMoment => "N·m",
             Measure::JointReactionForce => "N",
-            Measure::MetabolicRate => "W",
+            Measure::MetabolicRate | Measure::MetabolicRateNoBasal => "W",
         }
     }
 
@@ -412,6 +445,7 @@ impl Measure {
             Measure::MuscleMoment => [[89.13, 74.05, 70.78], [80.20, 91.73, 87.56]],
             Measure::JointReactionForce => [[28.4, 25.6, 30.83], [17.2, 49.1, 51.7]],
             Measure::MetabolicRate => [[60.0, 61.83, 64.83], [44.76, 71.93, 75.89]],
+            Measure::BicepsActivation | Measure::MetabolicRateNoBasal => return None,
         };
         let s = match speed {
             Speed::Fast => 0,
@@ -517,13 +551,23 @@ impl StudyResults {
     /// unassisted and an assisted run, and measure ([`Measure::ALL`]): RMS over the samples of each
     /// run and reduction = 100 (RMS_u - RMS_a) / RMS_u. A measure whose column is missing is skipped.
     pub fn summary(&self) -> Vec<SummaryRow> {
+        self.summary_of(&Measure::ALL)
+    }
+
+    /// The same reductions for [`Measure::EXTRA`] (only where the optional columns exist).
+    pub fn extra_summary(&self) -> Vec<SummaryRow> {
+        self.summary_of(&Measure::EXTRA)
+    }
+
+    /// RMS reductions for these measures, in the order of [`StudyResults::summary`].
+    pub fn summary_of(&self, measures: &[Measure]) -> Vec<SummaryRow> {
         let mut out = Vec::new();
         for speed in Speed::ALL {
             for load_kg in self.loads_kg() {
                 let (Some(u), Some(a)) = (self.find(speed, load_kg, false), self.find(speed, load_kg, true)) else {
                     continue;
                 };
-                for measure in Measure::ALL {
+                for &measure in measures {
                     let (Some(ru), Some(ra)) = (u.rms(measure.column()), a.rms(measure.column())) else {
                         continue;
                     };
@@ -587,6 +631,16 @@ mod tests {
         assert_eq!(max_abs(&[1.0, -4.0, 2.0]), Some(4.0));
         assert!((reduction_percent(4.0, 1.0) - 75.0).abs() < 1e-12);
         assert!(reduction_percent(0.0, 1.0).is_nan());
+    }
+
+    #[test]
+    fn integral_trapezoid() {
+        let key = ConditionKey { speed: Speed::Fast, load_kg: 0.0, assisted: false };
+        let mut r = ConditionResult::new(key, vec![], 3);
+        *r.column_mut("time").unwrap() = vec![0.0, 0.5, 1.0];
+        *r.column_mut("metabolic_rate").unwrap() = vec![2.0, 4.0, 2.0];
+        assert!((r.metabolic_energy_j().unwrap() - 3.0).abs() < 1e-12);
+        assert_eq!(r.integral("nope"), None);
     }
 
     #[test]

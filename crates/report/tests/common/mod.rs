@@ -29,6 +29,9 @@ pub fn synthetic_condition(key: ConditionKey, h: f64) -> ConditionResult {
     let n = (t_end / h).round() as usize + 1;
     let muscles: Vec<String> = MUSCLES.iter().map(|s| s.to_string()).collect();
     let mut c = ConditionResult::new(key, muscles.clone(), n);
+    // the two optional columns, after the required ones
+    c.columns.push(("biceps_activation".into(), Vec::with_capacity(n)));
+    c.columns.push(("metabolic_rate_no_basal".into(), Vec::with_capacity(n)));
     let (m, lc, ll, g) = (1.53, 0.18, 0.35, 9.80665);
     let load = key.load_kg;
     let inertia = 0.02 + 1.53 * lc * lc + load * ll * ll;
@@ -70,13 +73,14 @@ pub fn synthetic_condition(key: ConditionKey, h: f64) -> ConditionResult {
         row.extend(&acts);
         row.extend(&excs);
         row.extend([flex_mean, tau_m, device, jrf, t1, 0.0, normal, shear, metab, status]);
+        row.extend([(acts[3] + acts[4]) / 2.0, metab - basal]);
         c.push_sample(&row).expect("synthetic row width");
     }
     c.tracking_rms_rad = (err2 / n as f64).sqrt();
     c.tracking_max_rad = err_max;
     c.infeasible_steps = infeasible;
     c.wall_s = 0.002 * t_end;
-    debug_assert_eq!(c.columns.len(), required_columns(&muscles).len());
+    debug_assert_eq!(c.columns.len(), required_columns(&muscles).len() + 2);
     c
 }
 
