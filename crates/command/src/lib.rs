@@ -6,6 +6,7 @@
 //!   under Thelen 2003 first-order activation dynamics ([`ActivationDynamics`]).
 
 pub mod activation_inversion;
+pub mod so_problem;
 pub mod static_optimization;
 
 pub use activation_inversion::{ActivationDynamics, ActivationError, ExcitationCommand, ExcitationSaturation};
