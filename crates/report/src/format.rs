@@ -53,3 +53,8 @@ mod tests {
         assert_eq!(html_escape("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
     }
 }
+
+/// A value quoted from the paper, with the digits the paper gives (shortest form); `—` for `None`.
+pub(crate) fn paper(v: Option<f64>) -> String {
+    v.map_or_else(|| "—".into(), |v| format!("{v}"))
+}

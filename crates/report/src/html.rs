@@ -6,7 +6,7 @@ use exo_sim::results::{PeakRow, StudyResults, SummaryRow, format_load_kg, paper_
 
 use crate::ReportError;
 use crate::figures::FigureFile;
-use crate::format::{fixed, html_escape as esc, opt_fixed, sig};
+use crate::format::{fixed, html_escape as esc, opt_fixed, paper, sig};
 use crate::tables::{KNOWN_DIFFERENCES, reduction_matrix, summary_loads, unit_suffix};
 
 const CSS: &str = r#"
@@ -112,7 +112,7 @@ pub fn report_html(
         let _ = write!(h, "<tr><td>{}</td><td>{}</td>", esc(row.measure.title()), row.speed);
         for (o, p) in &row.cells {
             h.push_str(&num_cell(&opt_fixed(*o, 1), "ours sep"));
-            h.push_str(&num_cell(&opt_fixed(*p, 2), "paper"));
+            h.push_str(&num_cell(&paper(*p), "paper"));
         }
         h.push_str("</tr>\n");
     }
@@ -131,7 +131,7 @@ pub fn report_html(
             num_cell(&sig(r.unassisted_rms, 4), ""),
             num_cell(&sig(r.assisted_rms, 4), ""),
             num_cell(&fixed(r.reduction_percent, 1), "ours"),
-            num_cell(&opt_fixed(r.paper_reduction_percent, 2), "paper"),
+            num_cell(&paper(r.paper_reduction_percent), "paper"),
         );
     }
     h.push_str("</tbody></table>\n");
@@ -174,16 +174,16 @@ pub fn report_html(
          <th class=\"n sep\">flexor cable tension (N)</th></tr></thead><tbody>\n",
     );
     for p in peaks {
-        let paper = paper_strap_peaks_n(p.load_kg);
+        let paper_pk = paper_strap_peaks_n(p.load_kg);
         let _ = writeln!(
             h,
             "<tr><td>{}</td>{}{}{}{}{}{}</tr>",
             p.speed,
             num_cell(&format_load_kg(p.load_kg), ""),
             num_cell(&fixed(p.strap_normal_peak_n, 1), "ours sep"),
-            num_cell(&opt_fixed(paper.map(|x| x.0), 0), "paper"),
+            num_cell(&opt_fixed(paper_pk.map(|x| x.0), 0), "paper"),
             num_cell(&fixed(p.strap_shear_peak_n, 1), "ours sep"),
-            num_cell(&opt_fixed(paper.map(|x| x.1), 0), "paper"),
+            num_cell(&opt_fixed(paper_pk.map(|x| x.1), 0), "paper"),
             num_cell(&fixed(p.flexor_tension_peak_n, 1), "sep"),
         );
     }

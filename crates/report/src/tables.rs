@@ -9,7 +9,7 @@ use exo_sim::results::{
 };
 
 use crate::ReportError;
-use crate::format::{fixed, opt_fixed, sig};
+use crate::format::{fixed, opt_fixed, paper, sig};
 
 /// Header of `summary.csv`.
 pub(crate) const SUMMARY_HEADER: &str =
@@ -157,7 +157,7 @@ pub fn summary_markdown(results: &StudyResults, summary: &[SummaryRow], peaks: &
     for row in reduction_matrix(summary, &loads) {
         let _ = write!(s, "| {} | {} |", row.measure.title(), row.speed);
         for (o, p) in &row.cells {
-            let _ = write!(s, " {} | {} |", opt_fixed(*o, 1), opt_fixed(*p, 2));
+            let _ = write!(s, " {} | {} |", opt_fixed(*o, 1), paper(*p));
         }
         s.push('\n');
     }
@@ -176,7 +176,7 @@ pub fn summary_markdown(results: &StudyResults, summary: &[SummaryRow], peaks: &
             sig(r.unassisted_rms, 4),
             sig(r.assisted_rms, 4),
             fixed(r.reduction_percent, 1),
-            opt_fixed(r.paper_reduction_percent, 2)
+            paper(r.paper_reduction_percent)
         );
     }
 
@@ -207,16 +207,16 @@ pub fn summary_markdown(results: &StudyResults, summary: &[SummaryRow], peaks: &
     );
     let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|");
     for p in peaks {
-        let paper = paper_strap_peaks_n(p.load_kg);
+        let paper_pk = paper_strap_peaks_n(p.load_kg);
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} | {} | {} |",
             p.speed,
             format_load_kg(p.load_kg),
             fixed(p.strap_normal_peak_n, 1),
-            opt_fixed(paper.map(|x| x.0), 0),
+            opt_fixed(paper_pk.map(|x| x.0), 0),
             fixed(p.strap_shear_peak_n, 1),
-            opt_fixed(paper.map(|x| x.1), 0),
+            opt_fixed(paper_pk.map(|x| x.1), 0),
             fixed(p.flexor_tension_peak_n, 1)
         );
     }
