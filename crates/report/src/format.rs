@@ -40,6 +40,11 @@ pub(crate) fn html_escape(s: &str) -> String {
     o
 }
 
+/// A value quoted from the paper, with the digits the paper gives (shortest form); `—` for `None`.
+pub(crate) fn paper(v: Option<f64>) -> String {
+    v.map_or_else(|| "—".into(), |v| format!("{v}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -51,10 +56,7 @@ mod tests {
         assert_eq!(sig(12345.0, 3), "12345");
         assert_eq!(sig(f64::NAN, 3), "—");
         assert_eq!(html_escape("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
+        assert_eq!(paper(Some(74.2)), "74.2");
+        assert_eq!(paper(Some(60.0)), "60");
     }
-}
-
-/// A value quoted from the paper, with the digits the paper gives (shortest form); `—` for `None`.
-pub(crate) fn paper(v: Option<f64>) -> String {
-    v.map_or_else(|| "—".into(), |v| format!("{v}"))
 }
