@@ -210,7 +210,8 @@ fn wrap_path_segment(
     let key = cache_key(&p1, &p2, single_wrap, method);
     if cache.enabled && wi < cache.slots.len() {
         for s in cache.slots[wi].iter().flatten() {
-            if s.key == key {
+            // first word first: most misses differ there, and this avoids a memcmp call
+            if s.key[0] == key[0] && s.key[1..] == key[1..] {
                 cache.hits += 1;
                 return (s.result, s.r1_in_body, s.r2_in_body);
             }
@@ -358,6 +359,8 @@ impl Eval<'_> {
         pw.passes = 0;
         for kk in 0..max_iter {
             pw.passes = kk + 1;
+            // position (in order) of the last wrap this pass inserted
+            let mut last_inserted: Option<usize> = None;
             for i in 0..nw {
                 let w = pw.order[i];
                 let ws = &self.path.wraps[w];
@@ -445,6 +448,7 @@ impl Eval<'_> {
                     pw.wrap_length_m[w] = len;
                     pw.seq.insert(at, Entry::Wrap(w, 0));
                     pw.seq.insert(at + 1, Entry::Wrap(w, 1));
+                    last_inserted = Some(i);
                 }
             }
 
@@ -458,6 +462,12 @@ impl Eval<'_> {
                 pw.order[0] = 1;
                 pw.order[1] = 0;
                 Self::remove_wrap_points(pw, 0);
+            } else if kk == 0 && last_inserted.is_none_or(|j| j == 0) {
+                // The next pass would repeat this one exactly: every wrap would see the same
+                // path (only the first wrap in order, or none, added points, and it removes its
+                // own before scanning), so it would give the same points and the same length,
+                // and the loop would stop there. Stop now.
+                break;
             }
         }
     }
