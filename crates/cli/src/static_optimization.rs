@@ -6,7 +6,9 @@ use crate::common::{
     AdjustArgs, CliError, CliResult, ModelArgs, adjust_model, check_out, coord_value, load_model, write_table,
 };
 use crate::inverse_dynamics::load_motion;
-use exo_command::so_problem::{Reserve, SoAssembly};
+use exo_command::so_problem::{
+    CentralPathSolver, CentralPathStatus, OPENSIM_CONVERGENCE_CRITERION, Reserve, SoAssembly, opensim_barrier_parameter,
+};
 use exo_command::{SoStatus, StaticOptimizer};
 use exo_msk::Workspace;
 use exo_msk::workspace::{realize_position, realize_velocity};
@@ -41,6 +43,14 @@ pub struct StaticOptimizationCmd {
     /// Low-pass cutoff for the coordinates, Hz (OpenSim's pad + 3rd-order Butterworth forward-backward).
     #[arg(long = "lowpass", value_name = "HZ")]
     lowpass: Option<f64>,
+    /// OpenSim's `optimizer_convergence_criterion`: by default the result is the interior-point
+    /// (central-path) solution at barrier parameter tol/√10, where OpenSim's IPOPT stops, which
+    /// differs from the exact optimum by up to a few 1e-3 at small activations.
+    #[arg(long, default_value_t = OPENSIM_CONVERGENCE_CRITERION, value_name = "TOL")]
+    convergence: f64,
+    /// Return the exact optimum (KKT conditions to round-off) instead of OpenSim's interior-point result.
+    #[arg(long)]
+    exact: bool,
     /// Output table (.csv or .sto): `time`, `<actuator>_activation`, `<actuator>_force`,
     /// `<coord>_residual` (N m or N, target minus achieved), `status` (0 optimal, 1 out of reach
     /// (saturated), 2 iteration limit, 3 not posable).
@@ -72,6 +82,11 @@ pub fn run(cmd: StaticOptimizationCmd) -> CliResult<()> {
     labels.push("status".into());
 
     let mut ws = Workspace::new(&model);
+    if !(cmd.convergence > 0.0 && cmd.convergence < 1.0) {
+        return Err(CliError::Input(format!("--convergence: expected a value in (0, 1), found {}", cmd.convergence)));
+    }
+    let mu = opensim_barrier_parameter(cmd.convergence);
+    let mut central = CentralPathSolver::new(n_eq, n_var);
     let mut opt = StaticOptimizer::new(n_eq, n_var);
     let mut x = vec![0.0; n_var];
     let mut forces = vec![0.0; n_var];
@@ -85,7 +100,13 @@ pub fn run(cmd: StaticOptimizationCmd) -> CliResult<()> {
         asm.assemble_rigid_tendon(&model, &ws, motion.udot_row(r), None)
             .map_err(|e| CliError::Simulation(format!("t = {t} s: {e}")))?;
         let status = match asm.problem() {
+            Ok(problem)
+                if !cmd.exact && matches!(central.solve(&problem, mu, &mut x), CentralPathStatus::Converged { .. }) =>
+            {
+                STATUS_OPTIMAL
+            }
             Ok(problem) => {
+                // exact optimum, or the target is at or beyond the bounds' reach
                 let outcome = opt.solve(&problem, &mut x);
                 match outcome.status {
                     SoStatus::Optimal => STATUS_OPTIMAL,

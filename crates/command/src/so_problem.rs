@@ -415,3 +415,267 @@ impl SoAssembly {
         }
     }
 }
+
+/// OpenSim's `optimizer_convergence_criterion` default (IPOPT `tol`).
+pub const OPENSIM_CONVERGENCE_CRITERION: f64 = 1e-4;
+
+/// The barrier parameter of [`CentralPathSolver`] that stands in for IPOPT stopped at
+/// convergence tolerance `tol`: `μ = tol/√10`, the geometric middle of the last barrier interval
+/// `[tol/10, tol]` of IPOPT's monotone μ schedule (it floors μ at `tol/10` and stops as soon as
+/// the complementarity `z_i (a_i - l_i)` is below `tol`).
+pub fn opensim_barrier_parameter(tol: f64) -> f64 {
+    tol / 10f64.sqrt()
+}
+
+/// Outcome of [`CentralPathSolver::solve`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CentralPathStatus {
+    /// `A x = b` holds to round-off with every bounded variable strictly inside its bounds.
+    Converged {
+        /// Dual Newton iterations.
+        iterations: usize,
+    },
+    /// No interior point reaches `b` (the target is at or beyond the bounds' reach), or the dual
+    /// Newton iteration did not converge; `x` is not meaningful: use the exact solver.
+    NotInterior,
+}
+
+/// The central-path point of a static-optimisation problem: minimise
+/// `Σ w_i |x_i|^p - μ Σ_i [ln(x_i - l_i) + ln(u_i - x_i)]` (finite bounds only) subject to
+/// `A x = b`, the point an interior-point optimiser (OpenSim's IPOPT) returns when it stops at
+/// barrier parameter μ. At small activations it differs from the exact optimum by a few 1e-3:
+/// variables near their bounds are pushed inside by about `μ / (w p |x|^(p-1))`.
+///
+/// Dual Newton: for given multipliers λ each `x_i` solves the scalar strictly increasing equation
+/// `w p |x|^(p-1) sign x - μ/(x - l) + μ/(u - x) = (Aᵀλ)_i` (safeguarded Newton); λ follows
+/// Newton steps on `A x(λ) = b` with Hessian `A D Aᵀ`, `D_i = dx_i/ds_i`, and backtracking on the
+/// concave dual function. Allocation-free after `new`; warm-started from the previous λ.
+#[derive(Clone, Debug)]
+pub struct CentralPathSolver {
+    lambda: Vec<f64>,
+    trial: Vec<f64>,
+    step: Vec<f64>,
+    residual: Vec<f64>,
+    hess: Vec<f64>,
+    chol: Vec<f64>,
+    d: Vec<f64>,
+    d_trial: Vec<f64>,
+    x_trial: Vec<f64>,
+    valid: bool,
+}
+
+impl CentralPathSolver {
+    /// Buffers for `n_eq` equations and `n_var` variables.
+    pub fn new(n_eq: usize, n_var: usize) -> Self {
+        Self {
+            lambda: vec![0.0; n_eq],
+            trial: vec![0.0; n_eq],
+            step: vec![0.0; n_eq],
+            residual: vec![0.0; n_eq],
+            hess: vec![0.0; n_eq * n_eq],
+            chol: vec![0.0; n_eq * n_eq],
+            d: vec![0.0; n_var],
+            d_trial: vec![0.0; n_var],
+            x_trial: vec![0.0; n_var],
+            valid: false,
+        }
+    }
+
+    /// Multipliers of the last converged solve.
+    pub fn lambda(&self) -> &[f64] {
+        &self.lambda
+    }
+
+    /// Solves the barrier problem at `mu > 0` into `x` (length n_var).
+    pub fn solve(&mut self, problem: &SoProblem, mu: f64, x: &mut [f64]) -> CentralPathStatus {
+        let (ne, nv) = (problem.n_eq(), problem.n_var());
+        if x.len() != nv || !(mu > 0.0 && mu.is_finite()) {
+            return CentralPathStatus::NotInterior;
+        }
+        if self.lambda.len() != ne || self.d.len() != nv {
+            *self = Self::new(ne, nv);
+        }
+        if !self.valid {
+            self.lambda.iter_mut().for_each(|l| *l = 0.0);
+        }
+        let mut dual = evaluate(problem, mu, &self.lambda, x, &mut self.d);
+        for it in 0..100 {
+            // residual b - A x against its scale
+            let mut converged = true;
+            for k in 0..ne {
+                let row = problem.a_row(k);
+                let ax: f64 = row.iter().zip(x.iter()).map(|(a, v)| a * v).sum();
+                let scale: f64 =
+                    problem.b()[k].abs() + row.iter().zip(x.iter()).map(|(a, v)| (a * v).abs()).sum::<f64>();
+                self.residual[k] = problem.b()[k] - ax;
+                if self.residual[k].is_nan() || self.residual[k].abs() > 1e-12 * scale.max(1e-300) {
+                    converged = false;
+                }
+            }
+            if converged {
+                self.valid = true;
+                return CentralPathStatus::Converged { iterations: it };
+            }
+            // Newton step on λ: (A D Aᵀ) Δλ = b - A x
+            for i in 0..ne {
+                for j in 0..=i {
+                    let (ri, rj) = (problem.a_row(i), problem.a_row(j));
+                    let h: f64 = (0..nv).map(|v| ri[v] * self.d[v] * rj[v]).sum();
+                    self.hess[i * ne + j] = h;
+                    self.hess[j * ne + i] = h;
+                }
+            }
+            self.step.copy_from_slice(&self.residual);
+            if !solve_spd(&self.hess, &mut self.chol, ne, &mut self.step) {
+                break;
+            }
+            // backtracking (Armijo) on the concave dual
+            let slope: f64 = self.step.iter().zip(&self.residual).map(|(s, r)| s * r).sum();
+            let mut t = 1.0;
+            let mut accepted = false;
+            for _ in 0..60 {
+                for k in 0..ne {
+                    self.trial[k] = self.lambda[k] + t * self.step[k];
+                }
+                let value = evaluate(problem, mu, &self.trial, &mut self.x_trial, &mut self.d_trial);
+                if value.is_finite() && value >= dual + 1e-4 * t * slope - 1e-15 * dual.abs() {
+                    self.lambda.copy_from_slice(&self.trial);
+                    x.copy_from_slice(&self.x_trial);
+                    self.d.copy_from_slice(&self.d_trial);
+                    dual = value;
+                    accepted = true;
+                    break;
+                }
+                t *= 0.5;
+            }
+            if !accepted {
+                break;
+            }
+        }
+        self.valid = false;
+        CentralPathStatus::NotInterior
+    }
+}
+
+/// x(λ) into `x`, dx/ds into `d`, and the dual value L(x(λ), λ).
+fn evaluate(problem: &SoProblem, mu: f64, lambda: &[f64], x: &mut [f64], d: &mut [f64]) -> f64 {
+    let p = problem.exponent();
+    let mut value = 0.0;
+    for i in 0..problem.n_var() {
+        let s: f64 = (0..problem.n_eq()).map(|k| problem.a(k, i) * lambda[k]).sum();
+        let w = problem.weight(i);
+        let (l, u) = (problem.lower()[i], problem.upper()[i]);
+        let (xi, di) = barrier_minimiser(w, p, mu, l, u, s);
+        x[i] = xi;
+        d[i] = di;
+        let mut f = w * xi.abs().powf(p) - s * xi;
+        if l.is_finite() {
+            f -= mu * (xi - l).ln();
+        }
+        if u.is_finite() {
+            f -= mu * (u - xi).ln();
+        }
+        value += f;
+    }
+    value + lambda.iter().zip(problem.b()).map(|(l, b)| l * b).sum::<f64>()
+}
+
+/// The minimiser over (l, u) of `w|x|^p - μ ln(x - l) - μ ln(u - x) - s x` and dx/ds.
+fn barrier_minimiser(w: f64, p: f64, mu: f64, l: f64, u: f64, s: f64) -> (f64, f64) {
+    let g = |x: f64| -> (f64, f64) {
+        let ax = x.abs();
+        let mut v = w * p * ax.powf(p - 1.0) * x.signum();
+        let mut dv = w * p * (p - 1.0) * if p == 2.0 { 1.0 } else { ax.powf(p - 2.0) };
+        if l.is_finite() {
+            v -= mu / (x - l);
+            dv += mu / ((x - l) * (x - l));
+        }
+        if u.is_finite() {
+            v += mu / (u - x);
+            dv += mu / ((u - x) * (u - x));
+        }
+        (v - s, dv)
+    };
+    // bracket
+    let (mut lo, mut hi) = (l, u);
+    if !lo.is_finite() || !hi.is_finite() {
+        let mut span = 1.0f64;
+        if !lo.is_finite() {
+            lo = if hi.is_finite() { hi - span } else { -span };
+            while g(lo).0 > 0.0 && span < 1e300 {
+                span *= 4.0;
+                lo = if hi.is_finite() { hi - span } else { -span };
+            }
+        }
+        span = 1.0;
+        if !hi.is_finite() {
+            hi = if l.is_finite() { l + span } else { span };
+            while g(hi).0 < 0.0 && span < 1e300 {
+                span *= 4.0;
+                hi = if l.is_finite() { l + span } else { span };
+            }
+        }
+    }
+    let mut x = 0.5 * (lo + hi);
+    for _ in 0..200 {
+        let (f, df) = g(x);
+        if f == 0.0 {
+            break;
+        }
+        if f > 0.0 {
+            hi = x;
+        } else {
+            lo = x;
+        }
+        let newton = x - f / df;
+        let next = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+        if (next - x).abs() <= 1e-15 * x.abs().max(1e-12) || hi - lo <= 1e-16 * x.abs().max(1e-12) {
+            x = next;
+            break;
+        }
+        x = next;
+    }
+    let (_, df) = g(x);
+    (x, 1.0 / df)
+}
+
+/// Solves the symmetric positive definite system `h y = v` in place by Cholesky into `l`
+/// (a tiny relative shift is added if needed). False if it fails.
+fn solve_spd(h: &[f64], l: &mut [f64], n: usize, v: &mut [f64]) -> bool {
+    let trace: f64 = (0..n).map(|i| h[i * n + i]).sum();
+    'attempt: for attempt in 0..3 {
+        let shift = if attempt == 0 { 0.0 } else { trace * 1e-14 * 100f64.powi(attempt) };
+        for i in 0..n {
+            for j in 0..=i {
+                let mut sum = h[i * n + j] + if i == j { shift } else { 0.0 };
+                for k in 0..j {
+                    sum -= l[i * n + k] * l[j * n + k];
+                }
+                if i == j {
+                    if sum.is_nan() || sum <= 0.0 {
+                        continue 'attempt;
+                    }
+                    l[i * n + i] = sum.sqrt();
+                } else {
+                    l[i * n + j] = sum / l[j * n + j];
+                }
+            }
+        }
+        for i in 0..n {
+            let mut sum = v[i];
+            for k in 0..i {
+                sum -= l[i * n + k] * v[k];
+            }
+            v[i] = sum / l[i * n + i];
+        }
+        for i in (0..n).rev() {
+            let mut sum = v[i];
+            for k in i + 1..n {
+                sum -= l[k * n + i] * v[k];
+            }
+            v[i] = sum / l[i * n + i];
+        }
+        return true;
+    }
+    false
+}
