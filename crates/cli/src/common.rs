@@ -21,9 +21,6 @@ pub enum CliError {
     /// A simulation failed.
     #[error("{0}")]
     Simulation(String),
-    /// Not built yet.
-    #[error("{0}")]
-    NotYet(String),
 }
 
 /// Result of a command.

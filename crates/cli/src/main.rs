@@ -9,6 +9,7 @@ mod geometry;
 mod inverse_dynamics;
 mod model_cmd;
 mod static_optimization;
+mod study;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -36,15 +37,9 @@ enum Command {
     /// Metabolics and joint reactions along a states file (OpenSim's Analyze tool).
     Analyze(analyze::AnalyzeCmd),
     /// The paper's 12 closed-loop simulations (Sambhav et al. 2022), with a report.
-    Study(StudyCmd),
-}
-
-/// Arguments of `exoloop study`.
-#[derive(clap::Args, Debug)]
-struct StudyCmd {
-    /// Output folder.
-    #[arg(long, default_value = "results/study")]
-    out: std::path::PathBuf,
+    Study(study::StudyCmd),
+    /// One closed-loop simulation described by a scenario file.
+    Run(study::RunCmd),
 }
 
 fn main() -> ExitCode {
@@ -56,10 +51,8 @@ fn main() -> ExitCode {
         Command::InverseDynamics(c) => inverse_dynamics::run(c),
         Command::StaticOptimization(c) => static_optimization::run(c),
         Command::Analyze(c) => analyze::run(c),
-        Command::Study(c) => Err(common::CliError::NotYet(format!(
-            "the closed-loop study is not built yet (issue 4); it would write to {}",
-            c.out.display()
-        ))),
+        Command::Study(c) => study::run_study_cmd(c),
+        Command::Run(c) => study::run_scenario_cmd(c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
