@@ -4,7 +4,9 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use exo_command::StaticOptimizer;
-use exo_command::so_problem::SoAssembly;
+use exo_command::so_problem::{
+    CentralPathSolver, OPENSIM_CONVERGENCE_CRITERION, SoAssembly, opensim_barrier_parameter,
+};
 use exo_msk::Workspace;
 use exo_msk::model::builtin::arm26;
 use exo_msk::motion::{MotionOptions, motion_from_table};
@@ -56,6 +58,40 @@ fn bench(c: &mut Criterion) {
                 sum += forces[5];
             }
             black_box(sum)
+        })
+    });
+    // the command-line default: OpenSim-compatible central-path solution
+    let mut central = CentralPathSolver::new(asm.n_eq(), asm.n_var());
+    let mu = opensim_barrier_parameter(OPENSIM_CONVERGENCE_CRITERION);
+    c.bench_function("so_arm26_T1_m5_121_frames_central_path", |b| {
+        b.iter(|| {
+            for r in 0..motion.n_rows() {
+                realize_position(&model, motion.q_row(r), &mut ws);
+                realize_velocity(&model, motion.u_row(r), &mut ws);
+                asm.assemble_rigid_tendon(&model, &ws, motion.udot_row(r), None).expect("assemble");
+                central.solve(&asm.problem().expect("problem"), mu, &mut x);
+            }
+            black_box(x[5])
+        })
+    });
+    // the parts: geometry alone, geometry + assembly
+    c.bench_function("so_arm26_121_frames_geometry_only", |b| {
+        b.iter(|| {
+            for r in 0..motion.n_rows() {
+                realize_position(&model, motion.q_row(r), &mut ws);
+                realize_velocity(&model, motion.u_row(r), &mut ws);
+            }
+            black_box(ws.paths[0].length_m)
+        })
+    });
+    c.bench_function("so_arm26_121_frames_geometry_and_assembly", |b| {
+        b.iter(|| {
+            for r in 0..motion.n_rows() {
+                realize_position(&model, motion.q_row(r), &mut ws);
+                realize_velocity(&model, motion.u_row(r), &mut ws);
+                asm.assemble_rigid_tendon(&model, &ws, motion.udot_row(r), None).expect("assemble");
+            }
+            black_box(asm.b()[0])
         })
     });
     // including reading the motion (spline differentiation when no derivative columns are given)

@@ -537,6 +537,7 @@ impl CentralPathSolver {
                 for k in 0..ne {
                     self.trial[k] = self.lambda[k] + t * self.step[k];
                 }
+                self.x_trial.copy_from_slice(x);
                 let value = evaluate(problem, mu, &self.trial, &mut self.x_trial, &mut self.d_trial);
                 if value.is_finite() && value >= dual + 1e-4 * t * slope - 1e-15 * dual.abs() {
                     self.lambda.copy_from_slice(&self.trial);
@@ -557,7 +558,8 @@ impl CentralPathSolver {
     }
 }
 
-/// x(λ) into `x`, dx/ds into `d`, and the dual value L(x(λ), λ).
+/// x(λ) into `x` (whose values on entry are the starting guesses), dx/ds into `d`, and the dual
+/// value L(x(λ), λ).
 fn evaluate(problem: &SoProblem, mu: f64, lambda: &[f64], x: &mut [f64], d: &mut [f64]) -> f64 {
     let p = problem.exponent();
     let mut value = 0.0;
@@ -565,7 +567,7 @@ fn evaluate(problem: &SoProblem, mu: f64, lambda: &[f64], x: &mut [f64], d: &mut
         let s: f64 = (0..problem.n_eq()).map(|k| problem.a(k, i) * lambda[k]).sum();
         let w = problem.weight(i);
         let (l, u) = (problem.lower()[i], problem.upper()[i]);
-        let (xi, di) = barrier_minimiser(w, p, mu, l, u, s);
+        let (xi, di) = barrier_minimiser(w, p, mu, l, u, s, x[i]);
         x[i] = xi;
         d[i] = di;
         let mut f = w * xi.abs().powf(p) - s * xi;
@@ -581,11 +583,12 @@ fn evaluate(problem: &SoProblem, mu: f64, lambda: &[f64], x: &mut [f64], d: &mut
 }
 
 /// The minimiser over (l, u) of `w|x|^p - μ ln(x - l) - μ ln(u - x) - s x` and dx/ds.
-fn barrier_minimiser(w: f64, p: f64, mu: f64, l: f64, u: f64, s: f64) -> (f64, f64) {
+/// `guess` (e.g. the previous solution) starts the safeguarded Newton iteration if it is inside.
+fn barrier_minimiser(w: f64, p: f64, mu: f64, l: f64, u: f64, s: f64, guess: f64) -> (f64, f64) {
+    let smooth = |x: f64| if p == 2.0 { 2.0 * w * x } else { w * p * x.abs().powf(p - 1.0) * x.signum() };
     let g = |x: f64| -> (f64, f64) {
-        let ax = x.abs();
-        let mut v = w * p * ax.powf(p - 1.0) * x.signum();
-        let mut dv = w * p * (p - 1.0) * if p == 2.0 { 1.0 } else { ax.powf(p - 2.0) };
+        let mut v = smooth(x);
+        let mut dv = w * p * (p - 1.0) * if p == 2.0 { 1.0 } else { x.abs().powf(p - 2.0) };
         if l.is_finite() {
             v -= mu / (x - l);
             dv += mu / ((x - l) * (x - l));
@@ -616,9 +619,39 @@ fn barrier_minimiser(w: f64, p: f64, mu: f64, l: f64, u: f64, s: f64) -> (f64, f
             }
         }
     }
-    let mut x = 0.5 * (lo + hi);
-    for _ in 0..200 {
+    // start: the guess, else the unconstrained minimiser pushed inside by the barrier's first-order offset
+    let inside = |x: f64| x > lo && x < hi;
+    let mut x = if inside(guess) {
+        guess
+    } else {
+        let free = if p == 2.0 { s / (2.0 * w) } else { (s.abs() / (w * p)).powf(1.0 / (p - 1.0)).copysign(s) };
+        let half = 0.5 * (hi - lo);
+        let x0 = if l.is_finite() && free <= l {
+            l + (mu / (smooth(l) - s).max(f64::MIN_POSITIVE)).min(half)
+        } else if u.is_finite() && free >= u {
+            u - (mu / (s - smooth(u)).max(f64::MIN_POSITIVE)).min(half)
+        } else {
+            free
+        };
+        if inside(x0) { x0 } else { 0.5 * (lo + hi) }
+    };
+    // Newton on h = g·(x - l)(u - x) (finite bounds only): same sign as g inside, but no pole, so
+    // no slow doubling steps next to a bound
+    let h = |x: f64| -> (f64, f64) {
         let (f, df) = g(x);
+        let (mut prod, mut dprod) = (1.0, 0.0);
+        if l.is_finite() {
+            dprod = dprod * (x - l) + prod;
+            prod *= x - l;
+        }
+        if u.is_finite() {
+            dprod = dprod * (u - x) - prod;
+            prod *= u - x;
+        }
+        (f * prod, df * prod + f * dprod)
+    };
+    for _ in 0..100 {
+        let (f, df) = h(x);
         if f == 0.0 {
             break;
         }
@@ -628,12 +661,17 @@ fn barrier_minimiser(w: f64, p: f64, mu: f64, l: f64, u: f64, s: f64) -> (f64, f
             lo = x;
         }
         let newton = x - f / df;
-        let next = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
-        if (next - x).abs() <= 1e-15 * x.abs().max(1e-12) || hi - lo <= 1e-16 * x.abs().max(1e-12) {
-            x = next;
+        // converged when the Newton correction is at round-off (it may then fall just outside the bracket)
+        if (newton - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(1e-300) {
+            if newton > lo && newton < hi {
+                x = newton;
+            }
             break;
         }
-        x = next;
+        x = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+        if hi - lo <= 4.0 * f64::EPSILON * x.abs() {
+            break;
+        }
     }
     let (_, df) = g(x);
     (x, 1.0 / df)

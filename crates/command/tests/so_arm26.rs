@@ -120,7 +120,10 @@ fn solve_all(model: &Model, motion: &Motion, reserves: &[Reserve], check_kkt: bo
         out.status.push(o.status);
         if o.status == SoStatus::Optimal {
             let st = central.solve(&problem, mu, &mut xc);
-            assert!(matches!(st, CentralPathStatus::Converged { .. }), "row {r}: central path {st:?}");
+            let CentralPathStatus::Converged { iterations } = st else { panic!("row {r}: central path {st:?}") };
+            if r % 30 == 0 {
+                eprintln!("row {r}: central path in {iterations} dual Newton iterations");
+            }
             check_central_path(&problem, mu, &xc, central.lambda(), r);
         } else {
             xc.iter_mut().for_each(|v| *v = f64::NAN);
