@@ -18,7 +18,7 @@ fn shared() -> Option<PathBuf> {
     s
 }
 
-fn load(source: &str, shared: &PathBuf) -> Model {
+fn load(source: &str, shared: &std::path::Path) -> Model {
     let doc = match source {
         "builtin" => exo_msk::model::builtin::arm26_document(),
         f => exo_osim::read_model(&shared.join("models").join(f), &Default::default()).expect("model reads"),

@@ -344,7 +344,7 @@ impl Scenario {
                 return bad(k, format!("expected a value >= 0, found {v}"));
             }
         }
-        if !(self.suit.min_moment_arm_m >= 0.0) {
+        if self.suit.min_moment_arm_m.is_nan() || self.suit.min_moment_arm_m < 0.0 {
             return bad("suit.min_moment_arm_m", format!("expected >= 0 m, found {}", self.suit.min_moment_arm_m));
         }
         Ok(())
