@@ -484,25 +484,3 @@ fn lengthening_speed_is_moment_arm_times_speed() {
     eprintln!("{n} path speeds: max |L̇ + Σ r u| = {worst:.2e} m/s");
     assert!(worst < 1e-12);
 }
-
-#[test]
-#[ignore = "timing only: cargo test --release --test wrap_arm26 timing -- --ignored --nocapture"]
-fn timing_all_paths() {
-    let Some(shared) = shared() else { return };
-    let model = load(&shared, "arm26.osim");
-    for (label, enabled, shoulder_moves) in
-        [("memo off", false, true), ("memo on, shoulder moving", true, true), ("memo on, shoulder fixed", true, false)]
-    {
-        let mut arm = Arm::new(&model);
-        arm.cache.enabled = enabled;
-        let n = 20000;
-        let t0 = std::time::Instant::now();
-        for i in 0..n {
-            let x = i as f64 / n as f64;
-            let q = [if shoulder_moves { 0.3 + 1.5 * x } else { 0.5 }, 0.1 + 2.0 * x];
-            arm.eval(&model, &q);
-        }
-        let dt = t0.elapsed().as_secs_f64() / n as f64;
-        eprintln!("{label}: {:.2} us per evaluation of all 6 paths", dt * 1e6);
-    }
-}
