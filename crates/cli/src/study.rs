@@ -93,21 +93,27 @@ pub fn run_scenario_cmd(cmd: RunCmd) -> CliResult<()> {
         .collect();
     let csv = cmd.out.join(format!("{}.csv", scenario.name));
     let sto = cmd.out.join(format!("{}.sto", scenario.name));
-    write_table(&csv, &scenario.name, &rec.names, &rows)?;
-    write_table(&sto, &scenario.name, &rec.names, &rows)?;
+    if scenario.output.wants("csv") {
+        write_table(&csv, &scenario.name, &rec.names, &rows)?;
+    }
+    if scenario.output.wants("sto") {
+        write_table(&sto, &scenario.name, &rec.names, &rows)?;
+    }
     let json = serde_json::json!({
         "tracking_rms_rad": rec.tracking_rms_rad, "tracking_max_rad": rec.tracking_max_rad,
         "infeasible_steps": rec.infeasible_steps, "wall_s": rec.wall_s, "rhs_evaluations": rec.rhs_evaluations,
     });
-    write_text(&cmd.out.join(format!("{}.json", scenario.name)), &format!("{}\n", serde_json::to_string_pretty(&json).unwrap_or_default()))?;
+    if scenario.output.wants("json") {
+        let text = format!("{}\n", serde_json::to_string_pretty(&json).unwrap_or_default());
+        write_text(&cmd.out.join(format!("{}.json", scenario.name)), &text)?;
+    }
     eprintln!(
-        "exoloop: {} in {:.3} s: tracking RMS {:.3} mrad, {} infeasible steps; wrote {} and {}",
+        "exoloop: {} in {:.3} s: tracking RMS {:.3} mrad, {} infeasible steps; outputs in {}",
         scenario.name,
         rec.wall_s,
         rec.tracking_rms_rad * 1e3,
         rec.infeasible_steps,
-        csv.display(),
-        sto.display()
+        cmd.out.display()
     );
     Ok(())
 }

@@ -32,6 +32,8 @@ pub struct Scenario {
     pub suit: SuitSection,
     /// The device controller.
     pub controller: ControllerSection,
+    /// What to write.
+    pub output: OutputSection,
 }
 
 impl Default for Scenario {
@@ -43,6 +45,7 @@ impl Default for Scenario {
             loop_: LoopSection::default(),
             suit: SuitSection::default(),
             controller: ControllerSection::default(),
+            output: OutputSection::default(),
         }
     }
 }
@@ -230,6 +233,28 @@ impl Default for ControllerSection {
     }
 }
 
+/// `[output]`: which files `exoloop run` writes into its `--out` folder.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSection {
+    /// Any of `csv` (the per-sample table), `sto` (the same as OpenSim Storage), `json` (tracking
+    /// error, infeasible steps, timing). Default all three.
+    pub formats: Vec<String>,
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        Self { formats: vec!["csv".into(), "sto".into(), "json".into()] }
+    }
+}
+
+impl OutputSection {
+    /// Whether `format` is requested.
+    pub fn wants(&self, format: &str) -> bool {
+        self.formats.iter().any(|f| f == format)
+    }
+}
+
 /// Why a scenario could not be read or built.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
@@ -343,6 +368,12 @@ impl Scenario {
             if !(v >= 0.0 && v.is_finite()) {
                 return bad(k, format!("expected a value >= 0, found {v}"));
             }
+        }
+        if let Some(f) = self.output.formats.iter().find(|f| !matches!(f.as_str(), "csv" | "sto" | "json")) {
+            return bad("output.formats", format!("expected any of \"csv\", \"sto\", \"json\", found \"{f}\""));
+        }
+        if self.name.is_empty() || self.name.contains(['/', '\\']) {
+            return bad("name", format!("expected a file stem without folders, found \"{}\"", self.name));
         }
         if self.suit.min_moment_arm_m.is_nan() || self.suit.min_moment_arm_m < 0.0 {
             return bad("suit.min_moment_arm_m", format!("expected >= 0 m, found {}", self.suit.min_moment_arm_m));

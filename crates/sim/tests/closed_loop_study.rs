@@ -86,6 +86,7 @@ fn scenario_errors_name_their_key() {
         ("[loop]\nactivation_inversion = \"implicit\"\n", "loop.activation_inversion"),
         ("[model]\nload_kg = -2\n", "model.load_kg"),
         ("unknown_section = 1\n", "unknown_section"),
+        ("[output]\nformats = [\"xlsx\"]\n", "output.formats"),
     ];
     for (text, key) in cases {
         let e = Scenario::from_toml(text, "bad.toml").unwrap_err().to_string();
