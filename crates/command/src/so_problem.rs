@@ -681,39 +681,12 @@ fn barrier_minimiser(w: f64, p: f64, mu: f64, l: f64, u: f64, s: f64, guess: f64
 /// (a tiny relative shift is added if needed). False if it fails.
 fn solve_spd(h: &[f64], l: &mut [f64], n: usize, v: &mut [f64]) -> bool {
     let trace: f64 = (0..n).map(|i| h[i * n + i]).sum();
-    'attempt: for attempt in 0..3 {
+    for attempt in 0..3 {
         let shift = if attempt == 0 { 0.0 } else { trace * 1e-14 * 100f64.powi(attempt) };
-        for i in 0..n {
-            for j in 0..=i {
-                let mut sum = h[i * n + j] + if i == j { shift } else { 0.0 };
-                for k in 0..j {
-                    sum -= l[i * n + k] * l[j * n + k];
-                }
-                if i == j {
-                    if sum.is_nan() || sum <= 0.0 {
-                        continue 'attempt;
-                    }
-                    l[i * n + i] = sum.sqrt();
-                } else {
-                    l[i * n + j] = sum / l[j * n + j];
-                }
-            }
+        if exo_msk::linalg::cholesky_factor(h, shift, n, l) {
+            exo_msk::linalg::cholesky_solve(l, n, v);
+            return true;
         }
-        for i in 0..n {
-            let mut sum = v[i];
-            for k in 0..i {
-                sum -= l[i * n + k] * v[k];
-            }
-            v[i] = sum / l[i * n + i];
-        }
-        for i in (0..n).rev() {
-            let mut sum = v[i];
-            for k in i + 1..n {
-                sum -= l[k * n + i] * v[k];
-            }
-            v[i] = sum / l[i * n + i];
-        }
-        return true;
     }
     false
 }

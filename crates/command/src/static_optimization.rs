@@ -24,6 +24,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT, ZeroConeT,
 };
+use exo_msk::linalg::{cholesky_factor as cholesky, cholesky_solve};
 
 /// Default relative tolerance on the primal residual: |b_k - (A x)_k| <= tol · (|b_k| + Σ_i |A_ki x_i|).
 pub const DEFAULT_TOLERANCE: f64 = 1e-12;
@@ -1356,43 +1357,4 @@ fn row_scale(problem: &SoProblem, k: usize, x: &[f64]) -> f64 {
     let row = problem.a_row(k);
     let s: f64 = problem.b[k].abs() + row.iter().zip(x).map(|(a, v)| (a * v).abs()).sum::<f64>();
     s.max(f64::MIN_POSITIVE)
-}
-
-/// Cholesky of (h + shift I) into `l` (lower, row-major). False if not positive definite.
-fn cholesky(h: &[f64], shift: f64, n: usize, l: &mut [f64]) -> bool {
-    for i in 0..n {
-        for j in 0..=i {
-            let mut sum = h[i * n + j] + if i == j { shift } else { 0.0 };
-            for k in 0..j {
-                sum -= l[i * n + k] * l[j * n + k];
-            }
-            if i == j {
-                if sum.is_nan() || sum <= 0.0 {
-                    return false;
-                }
-                l[i * n + i] = sum.sqrt();
-            } else {
-                l[i * n + j] = sum / l[j * n + j];
-            }
-        }
-    }
-    true
-}
-
-/// Solve L Lᵀ y = v in place.
-fn cholesky_solve(l: &[f64], n: usize, v: &mut [f64]) {
-    for i in 0..n {
-        let mut sum = v[i];
-        for k in 0..i {
-            sum -= l[i * n + k] * v[k];
-        }
-        v[i] = sum / l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut sum = v[i];
-        for k in i + 1..n {
-            sum -= l[k * n + i] * v[k];
-        }
-        v[i] = sum / l[i * n + i];
-    }
 }

@@ -11,6 +11,7 @@ pub mod forward;
 pub mod function;
 pub mod ids;
 pub mod integrate;
+pub mod linalg;
 pub mod model;
 pub mod motion;
 pub mod multibody;

@@ -223,7 +223,10 @@ impl ClosedLoop {
     ) -> Result<Self, LoopError> {
         let h = settings.control_step_s;
         if !(h > 0.0 && h.is_finite() && h <= 0.1) {
-            return Err(LoopError::Setting { key: "control_step_s", message: format!("expected 0 < h <= 0.1 s, found {h}") });
+            return Err(LoopError::Setting {
+                key: "control_step_s",
+                message: format!("expected 0 < h <= 0.1 s, found {h}"),
+            });
         }
         if !(settings.integrator_accuracy > 0.0 && settings.integrator_accuracy < 1.0) {
             return Err(LoopError::Setting {
@@ -231,7 +234,9 @@ impl ClosedLoop {
                 message: format!("expected a value in (0, 1), found {}", settings.integrator_accuracy),
             });
         }
-        if !(settings.min_activation >= 0.0 && settings.min_activation < settings.max_activation && settings.max_activation <= 1.0)
+        if !(settings.min_activation >= 0.0
+            && settings.min_activation < settings.max_activation
+            && settings.max_activation <= 1.0)
         {
             return Err(LoopError::Setting {
                 key: "min_activation",
@@ -241,10 +246,8 @@ impl ClosedLoop {
                 ),
             });
         }
-        let free: Vec<CoordinateId> = (0..model.nq())
-            .filter(|&c| !model.coordinates[c].locked)
-            .map(CoordinateId::from_index)
-            .collect();
+        let free: Vec<CoordinateId> =
+            (0..model.nq()).filter(|&c| !model.coordinates[c].locked).map(CoordinateId::from_index).collect();
         for &c in &free {
             if !tracked.iter().any(|t| t.coordinate == c) {
                 return Err(LoopError::Untracked(model.coordinates[c.index()].name.clone()));
@@ -280,12 +283,15 @@ impl ClosedLoop {
                 }
             })
             .collect();
-        let metabolic_params: Vec<UmbergerMuscleParams> = model.muscles.iter().map(|_| UmbergerMuscleParams::default()).collect();
+        let metabolic_params: Vec<UmbergerMuscleParams> =
+            model.muscles.iter().map(|_| UmbergerMuscleParams::default()).collect();
         let muscle_mass_kg = model
             .muscles
             .iter()
             .zip(&metabolic_params)
-            .map(|(m, p)| p.muscle_mass_kg(m.model.params().max_isometric_force_n, m.model.params().optimal_fiber_length_m))
+            .map(|(m, p)| {
+                p.muscle_mass_kg(m.model.params().max_isometric_force_n, m.model.params().optimal_fiber_length_m)
+            })
             .collect();
         let nq = model.nq();
         let nm = model.n_muscles();
@@ -293,7 +299,11 @@ impl ClosedLoop {
         let ws = Workspace::new(&model);
         let integrator = integrator_for(
             &model,
-            MersonSettings { accuracy: settings.integrator_accuracy, initial_step_s: h.min(0.01), ..Default::default() },
+            MersonSettings {
+                accuracy: settings.integrator_accuracy,
+                initial_step_s: h.min(0.01),
+                ..Default::default()
+            },
         );
         let state = State::default_for(&model);
         Ok(Self {
@@ -367,7 +377,15 @@ impl ClosedLoop {
         }
         // 3. inverse dynamics, muscles and cables applying no force
         gravity_forces(model, &self.ws.kin, &mut self.gravity);
-        inverse_dynamics(model, &self.ws.kin, &self.udot, &self.gravity, &self.zero_mobility, &mut self.inertial, &mut self.tau);
+        inverse_dynamics(
+            model,
+            &self.ws.kin,
+            &self.udot,
+            &self.gravity,
+            &self.zero_mobility,
+            &mut self.inertial,
+            &mut self.tau,
+        );
         // 4. device: controller moment -> cable tensions (eqs. 9-13)
         let mut tensions = CableTensions::SLACK;
         let mut device = [0.0; 64];
@@ -410,24 +428,25 @@ impl ClosedLoop {
             }
             self.so_b[k] = self.tau[fc.index()] - device.get(k).copied().unwrap_or(0.0) - passive;
         }
-        let so_status = match SoProblem::new(self.free.len(), nm, &self.so_a, &self.so_b, &self.so_lower, &self.so_upper) {
-            Ok(problem) => {
-                let out = self.optimizer.solve(&problem, &mut self.so_x);
-                match out.status {
-                    SoStatus::Optimal => crate::results::SO_STATUS_OPTIMAL,
-                    SoStatus::Infeasible { .. } => crate::results::SO_STATUS_INFEASIBLE,
-                    SoStatus::MaxIterations => crate::results::SO_STATUS_MAX_ITERATIONS,
-                    SoStatus::InvalidOutputLength { .. } => crate::results::SO_STATUS_FAILED,
+        let so_status =
+            match SoProblem::new(self.free.len(), nm, &self.so_a, &self.so_b, &self.so_lower, &self.so_upper) {
+                Ok(problem) => {
+                    let out = self.optimizer.solve(&problem, &mut self.so_x);
+                    match out.status {
+                        SoStatus::Optimal => crate::results::SO_STATUS_OPTIMAL,
+                        SoStatus::Infeasible { .. } => crate::results::SO_STATUS_INFEASIBLE,
+                        SoStatus::MaxIterations => crate::results::SO_STATUS_MAX_ITERATIONS,
+                        SoStatus::InvalidOutputLength { .. } => crate::results::SO_STATUS_FAILED,
+                    }
                 }
-            }
-            Err(_) => {
-                // non-finite state: keep the previous activations, mark the step
-                for (i, _) in model.muscles.iter().enumerate() {
-                    self.so_x[i] = self.ws.muscles[i].activation;
+                Err(_) => {
+                    // non-finite state: keep the previous activations, mark the step
+                    for (i, _) in model.muscles.iter().enumerate() {
+                        self.so_x[i] = self.ws.muscles[i].activation;
+                    }
+                    crate::results::SO_STATUS_FAILED
                 }
-                crate::results::SO_STATUS_FAILED
-            }
-        };
+            };
         // 7. excitations that carry each activation to its target over the step
         for (i, m) in model.muscles.iter().enumerate() {
             let a0 = self.ws.muscles[i].activation;
@@ -485,20 +504,8 @@ impl ClosedLoop {
         let mut n = vec!["time".to_string(), "q_ref".to_string(), c.clone(), format!("{c}_speed")];
         n.extend(m.muscles.iter().map(|mu| format!("{}_activation", mu.name)));
         n.extend(m.muscles.iter().map(|mu| format!("{}_excitation", mu.name)));
-        for s in [
-            "flexor_activation",
-            "muscle_moment",
-            "device_moment",
-            "joint_reaction_force",
-            "flexor_tension",
-            "extensor_tension",
-            "strap_normal_force",
-            "strap_shear_force",
-            "metabolic_rate",
-            "so_status",
-            crate::results::BICEPS_ACTIVATION,
-            crate::results::METABOLIC_RATE_NO_BASAL,
-        ] {
+        let extra = [crate::results::BICEPS_ACTIVATION, crate::results::METABOLIC_RATE_NO_BASAL];
+        for s in crate::results::TRAILING_COLUMNS.iter().chain(&extra) {
             n.push(s.to_string());
         }
         n
@@ -517,10 +524,25 @@ impl ClosedLoop {
             let t = self.ws.path_tension_n[p];
             if t != 0.0 {
                 let id = exo_msk::ids::PathId::from_index(p);
-                apply_path_tension(model, id, &self.ws.paths[p], &self.ws.kin, t, &mut self.applied, &mut self.mobility);
+                apply_path_tension(
+                    model,
+                    id,
+                    &self.ws.paths[p],
+                    &self.ws.kin,
+                    t,
+                    &mut self.applied,
+                    &mut self.mobility,
+                );
             }
         }
-        joint_reactions(model, &self.ws.kin, &self.ws.udot, &self.applied, &mut self.reaction_scratch, &mut self.reactions);
+        joint_reactions(
+            model,
+            &self.ws.kin,
+            &self.ws.udot,
+            &self.applied,
+            &mut self.reaction_scratch,
+            &mut self.reactions,
+        );
         let reaction = self.reactions[self.reaction_joint.index()].force_in_ground_n.norm();
         // metabolics (Umberger 2010 as OpenSim 4.6)
         let mut muscles_w = 0.0;
@@ -537,7 +559,9 @@ impl ClosedLoop {
                 active_force_length_multiplier: ms.active_force_length_multiplier,
                 max_contraction_velocity: p.max_contraction_velocity,
             };
-            muscles_w += muscle_rates(&self.settings.metabolics, &self.metabolic_params[i], self.muscle_mass_kg[i], &inputs).total_w;
+            muscles_w +=
+                muscle_rates(&self.settings.metabolics, &self.metabolic_params[i], self.muscle_mass_kg[i], &inputs)
+                    .total_w;
         }
         let basal = basal_rate_w(&self.settings.metabolics, model.total_mass_kg());
         let (normal, shear) = match &self.suit {

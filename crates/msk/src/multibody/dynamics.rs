@@ -2,6 +2,7 @@
 
 use super::Kinematics;
 use crate::ids::{BodyId, CoordinateId};
+use crate::linalg::{cholesky_factor, cholesky_solve};
 use crate::model::Model;
 use nalgebra::{Matrix3, Vector3};
 
@@ -56,6 +57,7 @@ pub struct DynamicsScratch {
     pub rhs: Vec<f64>,
     free: Vec<usize>,
     factor: Vec<f64>,
+    lower: Vec<f64>,
     y: Vec<f64>,
 }
 
@@ -68,6 +70,7 @@ impl DynamicsScratch {
             rhs: vec![0.0; n],
             free: Vec::with_capacity(n),
             factor: vec![0.0; n * n],
+            lower: vec![0.0; n * n],
             y: vec![0.0; n],
         }
     }
@@ -176,39 +179,12 @@ pub fn solve_accelerations(
         }
         y[r] = scratch.rhs[scratch.free[r]];
     }
-    // Cholesky in place: a = L Lᵀ (lower triangle)
-    for j in 0..nf {
-        let mut d = a[j * nf + j];
-        for k in 0..j {
-            d -= a[j * nf + k] * a[j * nf + k];
-        }
-        if d.is_nan() || d <= 1e-300 {
-            return Err(DynamicsError::SingularMassMatrix(scratch.free[j]));
-        }
-        let d = d.sqrt();
-        a[j * nf + j] = d;
-        for i in j + 1..nf {
-            let mut s = a[i * nf + j];
-            for k in 0..j {
-                s -= a[i * nf + k] * a[j * nf + k];
-            }
-            a[i * nf + j] = s / d;
-        }
+    // M_ff = L Lᵀ, then forward and back substitution
+    if !cholesky_factor(a, 0.0, nf, &mut scratch.lower) {
+        let j = (0..nf).find(|&j| !(a[j * nf + j] > 0.0)).unwrap_or(0);
+        return Err(DynamicsError::SingularMassMatrix(scratch.free[j]));
     }
-    for i in 0..nf {
-        let mut s = y[i];
-        for k in 0..i {
-            s -= a[i * nf + k] * y[k];
-        }
-        y[i] = s / a[i * nf + i];
-    }
-    for i in (0..nf).rev() {
-        let mut s = y[i];
-        for k in i + 1..nf {
-            s -= a[k * nf + i] * y[k];
-        }
-        y[i] = s / a[i * nf + i];
-    }
+    cholesky_solve(&scratch.lower, nf, y);
     for r in 0..nf {
         udot[scratch.free[r]] = y[r];
     }
