@@ -34,7 +34,8 @@ pub struct RunCmd {
 }
 
 fn make_dir(dir: &Path) -> CliResult<()> {
-    std::fs::create_dir_all(dir).map_err(|e| CliError::Input(format!("--out {}: cannot create the folder: {e}", dir.display())))
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::Input(format!("--out {}: cannot create the folder: {e}", dir.display())))
 }
 
 /// Runs `exoloop study`.
@@ -55,7 +56,8 @@ pub fn run_study_cmd(cmd: StudyCmd) -> CliResult<()> {
     .map_err(|e| CliError::Simulation(e.to_string()))?;
     bar.finish_and_clear();
     make_dir(&cmd.out)?;
-    let files = exo_report::write_study(&results, &cmd.out).map_err(|e| CliError::Simulation(format!("report: {e}")))?;
+    let files =
+        exo_report::write_study(&results, &cmd.out).map_err(|e| CliError::Simulation(format!("report: {e}")))?;
     if let Some(p) = &cmd.stats {
         let json = serde_json::json!({ "simulation_wall_s": results.simulation_wall_s, "jobs": results.jobs });
         write_text(p, &format!("{}\n", serde_json::to_string_pretty(&json).unwrap_or_default()))?;
@@ -88,9 +90,8 @@ pub fn run_scenario_cmd(cmd: RunCmd) -> CliResult<()> {
     let mut lp = scenario.build(&base, None, &file).map_err(|e| CliError::Input(e.to_string()))?;
     let rec = lp.run().map_err(|e| CliError::Simulation(e.to_string()))?;
     make_dir(&cmd.out)?;
-    let rows: Vec<Vec<f64>> = (0..rec.columns.first().map_or(0, |c| c.len()))
-        .map(|i| rec.columns.iter().map(|c| c[i]).collect())
-        .collect();
+    let rows: Vec<Vec<f64>> =
+        (0..rec.columns.first().map_or(0, |c| c.len())).map(|i| rec.columns.iter().map(|c| c[i]).collect()).collect();
     let csv = cmd.out.join(format!("{}.csv", scenario.name));
     let sto = cmd.out.join(format!("{}.sto", scenario.name));
     if scenario.output.wants("csv") {

@@ -90,9 +90,16 @@ fn model_file_errors() {
     let out = d.join("o.csv");
     let o = out.to_str().unwrap();
     // missing file
-    fails(&["forward", "--model", "/nonexistent/arm.osim", "--duration", "1", "--out", o], &["/nonexistent/arm.osim"], &out);
+    fails(
+        &["forward", "--model", "/nonexistent/arm.osim", "--duration", "1", "--out", o],
+        &["/nonexistent/arm.osim"],
+        &out,
+    );
     // malformed XML: names the file and the line
-    let bad = write(&d.join("bad.osim"), "<?xml version=\"1.0\"?>\n<OpenSimDocument Version=\"40000\">\n<Model name=\"x\">\n<BodySet>\n</Model>\n");
+    let bad = write(
+        &d.join("bad.osim"),
+        "<?xml version=\"1.0\"?>\n<OpenSimDocument Version=\"40000\">\n<Model name=\"x\">\n<BodySet>\n</Model>\n",
+    );
     fails(&["forward", "--model", &bad, "--duration", "1", "--out", o], &["bad.osim", "5"], &out);
     // NaN mass: names the element
     let nan = write(&d.join("nan.osim"), &pendulum("NaN", "link", "500"));
@@ -133,7 +140,11 @@ fn forward_argument_and_table_errors() {
     fails(&["forward", "--lock", "r_wrist", "--duration", "0.1", "--out", o], &["r_wrist"], &out);
     fails(&["forward", "--init", "r_elbow_flex=abc", "--duration", "0.1", "--out", o], &["abc"], &out);
     fails(&["forward", "--point-mass", "hand:2:0,-0.35,0", "--duration", "0.1", "--out", o], &["hand"], &out);
-    fails(&["forward", "--point-mass", "r_ulna_radius_hand:-2:0,-0.35,0", "--duration", "0.1", "--out", o], &["mass"], &out);
+    fails(
+        &["forward", "--point-mass", "r_ulna_radius_hand:-2:0,-0.35,0", "--duration", "0.1", "--out", o],
+        &["mass"],
+        &out,
+    );
     // geometry: a pose column naming no coordinate
     let p = write(&d.join("poses.csv"), "r_elbow_flex,r_knee\n0,0\n");
     fails(&["geometry", "--poses", &p, "--out", o], &["poses.csv", "r_knee"], &out);
@@ -145,7 +156,14 @@ fn forward_writes_states_sto_and_stats() {
     let sto = d.join("states.sto");
     let stats = d.join("stats.json");
     let (ok, err) = run(&[
-        "forward", "--lock", "r_shoulder_elev", "--duration", "0.05", "--out", sto.to_str().unwrap(), "--stats",
+        "forward",
+        "--lock",
+        "r_shoulder_elev",
+        "--duration",
+        "0.05",
+        "--out",
+        sto.to_str().unwrap(),
+        "--stats",
         stats.to_str().unwrap(),
     ]);
     assert!(ok, "{err}");

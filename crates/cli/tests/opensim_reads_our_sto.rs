@@ -19,7 +19,9 @@ fn opensim_python() -> Option<PathBuf> {
 #[test]
 fn opensim_loads_forward_states_sto() {
     let (Some(py), Some(shared)) = (opensim_python(), exo_osim::shared_dir()) else {
-        eprintln!("SKIPPED: no Python with `opensim` (set OPENSIM_PYTHON) or no ../shared: the OpenSim read-back check did not run");
+        eprintln!(
+            "SKIPPED: no Python with `opensim` (set OPENSIM_PYTHON) or no ../shared: the OpenSim read-back check did not run"
+        );
         return;
     };
     let dir = std::env::temp_dir().join(format!("exoloop-sto-{}", std::process::id()));

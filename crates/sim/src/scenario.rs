@@ -300,7 +300,8 @@ pub enum ScenarioError {
 impl Scenario {
     /// Parses TOML text (`file` names it in errors).
     pub fn from_toml(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
-        let s: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse { file: file.into(), message: e.to_string() })?;
+        let s: Scenario =
+            toml::from_str(text).map_err(|e| ScenarioError::Parse { file: file.into(), message: e.to_string() })?;
         s.validate(file)?;
         Ok(s)
     }
@@ -308,12 +309,14 @@ impl Scenario {
     /// Reads a scenario file.
     pub fn read(path: &Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io { file: file.clone(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::Io { file: file.clone(), message: e.to_string() })?;
         Self::from_toml(&text, &file)
     }
 
     fn validate(&self, file: &str) -> Result<(), ScenarioError> {
-        let bad = |key: &str, message: String| Err(ScenarioError::Value { file: file.into(), key: key.into(), message });
+        let bad =
+            |key: &str, message: String| Err(ScenarioError::Value { file: file.into(), key: key.into(), message });
         let positive = |x: f64| x > 0.0 && x.is_finite();
         if !(self.model.load_kg >= 0.0 && self.model.load_kg.is_finite()) {
             return bad("model.load_kg", format!("expected a mass >= 0 kg, found {}", self.model.load_kg));
@@ -321,7 +324,10 @@ impl Scenario {
         match self.reference.kind.as_str() {
             "minimum_jerk" => {
                 if !positive(self.reference.duration_s) {
-                    return bad("reference.duration_s", format!("expected a time > 0 s, found {}", self.reference.duration_s));
+                    return bad(
+                        "reference.duration_s",
+                        format!("expected a time > 0 s, found {}", self.reference.duration_s),
+                    );
                 }
             }
             "file" => {
@@ -342,15 +348,27 @@ impl Scenario {
             return bad("loop.kv", format!("expected a gain >= 0, found {}", l.kv));
         }
         if !(l.min_activation >= 0.0 && l.min_activation < l.max_activation && l.max_activation <= 1.0) {
-            return bad("loop.min_activation", format!("expected 0 <= min < max <= 1, found [{}, {}]", l.min_activation, l.max_activation));
+            return bad(
+                "loop.min_activation",
+                format!("expected 0 <= min < max <= 1, found [{}, {}]", l.min_activation, l.max_activation),
+            );
         }
         if !matches!(l.activation_inversion.as_str(), "exact" | "euler") {
-            return bad("loop.activation_inversion", format!("expected \"exact\" or \"euler\", found \"{}\"", l.activation_inversion));
+            return bad(
+                "loop.activation_inversion",
+                format!("expected \"exact\" or \"euler\", found \"{}\"", l.activation_inversion),
+            );
         }
         if !(l.integrator_accuracy > 0.0 && l.integrator_accuracy < 1.0) {
-            return bad("loop.integrator_accuracy", format!("expected a value in (0, 1), found {}", l.integrator_accuracy));
+            return bad(
+                "loop.integrator_accuracy",
+                format!("expected a value in (0, 1), found {}", l.integrator_accuracy),
+            );
         }
-        if !matches!(self.controller.kind.as_str(), "gravity_compensation" | "scaled_gravity_compensation" | "pd" | "none") {
+        if !matches!(
+            self.controller.kind.as_str(),
+            "gravity_compensation" | "scaled_gravity_compensation" | "pd" | "none"
+        ) {
             return bad(
                 "controller.kind",
                 format!(
@@ -397,11 +415,15 @@ impl Scenario {
         let value = |key: &str, message: String| ScenarioError::Value { file: file.into(), key: key.into(), message };
         let mut model = match model {
             Some(m) => m,
-            None => load_model(&self.model.source, base).map_err(|message| ScenarioError::Model { file: file.into(), message })?,
+            None => load_model(&self.model.source, base)
+                .map_err(|message| ScenarioError::Model { file: file.into(), message })?,
         };
         for (name, v) in &self.model.lock {
             let c = model.names.coordinate(name).ok_or_else(|| {
-                value(&format!("model.lock.{name}"), format!("no such coordinate (the model has: {})", model.names.coordinates.join(", ")))
+                value(
+                    &format!("model.lock.{name}"),
+                    format!("no such coordinate (the model has: {})", model.names.coordinates.join(", ")),
+                )
             })?;
             model.lock_coordinate(c, Some(*v));
         }
@@ -451,14 +473,19 @@ impl Scenario {
             _ => Box::new(NoAssistance),
         };
         let coord = model.names.coordinate(&self.reference.coordinate).ok_or_else(|| {
-            value("reference.coordinate", format!("no such coordinate (the model has: {})", model.names.coordinates.join(", ")))
+            value(
+                "reference.coordinate",
+                format!("no such coordinate (the model has: {})", model.names.coordinates.join(", ")),
+            )
         })?;
         let reference: Box<dyn TrajectorySource> = match self.reference.kind.as_str() {
             "file" => {
                 let f = self.reference.file.clone().unwrap_or_default();
                 let path = if f.is_absolute() { f } else { base.join(f) };
                 let table = exo_osim::read_table(&path).map_err(|e| value("reference.file", e.to_string()))?;
-                let tc = table.column("time").ok_or_else(|| value("reference.file", format!("{}: no `time` column", path.display())))?;
+                let tc = table
+                    .column("time")
+                    .ok_or_else(|| value("reference.file", format!("{}: no `time` column", path.display())))?;
                 let qc = table.column(&self.reference.coordinate).ok_or_else(|| {
                     value("reference.file", format!("{}: no `{}` column", path.display(), self.reference.coordinate))
                 })?;
@@ -467,7 +494,11 @@ impl Scenario {
                 let q: Vec<f64> = table.rows.iter().map(|r| if deg { r[qc].to_radians() } else { r[qc] }).collect();
                 Box::new(SplineTrajectory::new(&t, &q).map_err(|e| value("reference.file", e.to_string()))?)
             }
-            _ => Box::new(MinimumJerk { q0: self.reference.start_rad, q1: self.reference.end_rad, duration_s: self.reference.duration_s }),
+            _ => Box::new(MinimumJerk {
+                q0: self.reference.start_rad,
+                q1: self.reference.end_rad,
+                duration_s: self.reference.duration_s,
+            }),
         };
         let settings = LoopSettings {
             kp: self.loop_.kp,

@@ -33,7 +33,12 @@ pub fn to_condition_result(key: ConditionKey, rec: LoopRecord) -> Result<Conditi
 }
 
 /// Runs the 12 conditions on `jobs` threads (0 = all cores), calling `progress` after each.
-pub fn run_study<F>(base_model: &Model, control_step_s: f64, jobs: usize, progress: F) -> Result<StudyResults, ScenarioError>
+pub fn run_study<F>(
+    base_model: &Model,
+    control_step_s: f64,
+    jobs: usize,
+    progress: F,
+) -> Result<StudyResults, ScenarioError>
 where
     F: Fn(&ConditionKey) + Sync,
 {
