@@ -111,45 +111,64 @@ fn arm26_equilibrium_matches_opensim() {
     let mut worst = [(0.0f64, 0.0f64, 0.0f64); QUANTITIES.len()];
     let mut warnings = 0;
     let mut max_iter = 0;
-    for (mi, (name, ..)) in ARM26.iter().enumerate() {
-        let m = Thelen2003::new(arm26_params(mi)).expect("arm26 parameters are valid");
-        let len_col = t.col(&format!("{name}_muscle_length"));
-        let cols: Vec<usize> = QUANTITIES.iter().map(|q| t.col(&format!("{name}_{q}"))).collect();
-        let col_max: Vec<f64> = cols.iter().map(|&c| t.rows.iter().map(|r| r[c].abs()).fold(0.0, f64::max)).collect();
-        for row in &t.rows {
-            let a = row[act_col];
-            let l_mt = row[len_col];
-            let eq = m.equilibrate(l_mt, 0.0, a).expect("equilibrium");
-            if eq.at_minimum_fiber_length {
-                warnings += 1;
-            }
-            max_iter = max_iter.max(eq.iterations);
-            let mut s = MuscleState::default();
-            m.evaluate(l_mt, 0.0, a, eq.fiber_length_m, a, &mut s);
-            assert_eq!(s.tendon_force_n, eq.tendon_force_n);
-            for (qi, q) in QUANTITIES.iter().enumerate() {
-                let reference = row[cols[qi]];
-                let dev = (value(q, &s) - reference).abs();
-                let tol = match *q {
-                    "fiber_velocity" => 1e-12,
-                    "passive_fiber_force" | "passive_fiber_force_along_tendon" => (1e-9 * col_max[qi]).max(1e-8),
-                    _ => 1e-9 * col_max[qi],
-                };
-                let rel = if col_max[qi] > 0.0 { dev / col_max[qi] } else { dev };
-                assert!(
-                    dev <= tol,
-                    "{name} {q} at L={l_mt} a={a}: engine {} vs OpenSim {reference} (dev {dev:e} > tol {tol:e})",
-                    value(q, &s)
-                );
-                let w = &mut worst[qi];
-                w.0 = w.0.max(dev);
-                w.1 = w.1.max(rel);
-                w.2 = w.2.max(dev / tol.max(f64::MIN_POSITIVE));
+    // the muscles as the table of facts gives them, and as each model source compiles them
+    let mut sources: Vec<(String, Vec<Thelen2003>)> = vec![(
+        "parameter table".into(),
+        (0..ARM26.len()).map(|i| Thelen2003::new(arm26_params(i)).expect("arm26 parameters are valid")).collect(),
+    )];
+    let mut models = vec![("builtin:arm26".to_string(), exo_msk::model::arm26())];
+    for f in ["arm26.osim", "arm26_v20303.osim"] {
+        let doc = exo_osim::read_model(&shared.join("models").join(f), &Default::default()).expect("model reads");
+        models.push((f.to_string(), exo_msk::Model::from_document(&doc).expect("model compiles")));
+    }
+    for (label, model) in models {
+        let ms =
+            ARM26.iter().map(|(n, ..)| model.muscles[model.names.muscle(n).expect("muscle").index()].model).collect();
+        sources.push((label, ms));
+    }
+    for (label, muscles) in &sources {
+        eprintln!("muscle parameters from {label}");
+        for (mi, (name, ..)) in ARM26.iter().enumerate() {
+            let m = muscles[mi];
+            let len_col = t.col(&format!("{name}_muscle_length"));
+            let cols: Vec<usize> = QUANTITIES.iter().map(|q| t.col(&format!("{name}_{q}"))).collect();
+            let col_max: Vec<f64> =
+                cols.iter().map(|&c| t.rows.iter().map(|r| r[c].abs()).fold(0.0, f64::max)).collect();
+            for row in &t.rows {
+                let a = row[act_col];
+                let l_mt = row[len_col];
+                let eq = m.equilibrate(l_mt, 0.0, a).expect("equilibrium");
+                if eq.at_minimum_fiber_length {
+                    warnings += 1;
+                }
+                max_iter = max_iter.max(eq.iterations);
+                let mut s = MuscleState::default();
+                m.evaluate(l_mt, 0.0, a, eq.fiber_length_m, a, &mut s);
+                assert_eq!(s.tendon_force_n, eq.tendon_force_n);
+                for (qi, q) in QUANTITIES.iter().enumerate() {
+                    let reference = row[cols[qi]];
+                    let dev = (value(q, &s) - reference).abs();
+                    let tol = match *q {
+                        "fiber_velocity" => 1e-12,
+                        "passive_fiber_force" | "passive_fiber_force_along_tendon" => (1e-9 * col_max[qi]).max(1e-8),
+                        _ => 1e-9 * col_max[qi],
+                    };
+                    let rel = if col_max[qi] > 0.0 { dev / col_max[qi] } else { dev };
+                    assert!(
+                        dev <= tol,
+                        "{name} {q} at L={l_mt} a={a}: engine {} vs OpenSim {reference} (dev {dev:e} > tol {tol:e})",
+                        value(q, &s)
+                    );
+                    let w = &mut worst[qi];
+                    w.0 = w.0.max(dev);
+                    w.1 = w.1.max(rel);
+                    w.2 = w.2.max(dev / tol.max(f64::MIN_POSITIVE));
+                }
             }
         }
     }
     eprintln!(
-        "muscle_static.csv: {} rows x 6 muscles, max equilibrium iterations {max_iter}, l_M,min fallbacks {warnings}",
+        "muscle_static.csv: {} rows x 6 muscles x 4 parameter sources, max equilibrium iterations {max_iter}, l_M,min fallbacks {warnings}",
         t.rows.len()
     );
     eprintln!("{:<34} {:>12} {:>14} {:>10}", "quantity", "worst abs", "worst rel(max)", "dev/tol");

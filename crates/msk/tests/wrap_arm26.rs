@@ -263,6 +263,7 @@ fn geometry_shoulder0_matches_opensim() {
             Err(e) => eprintln!("WARNING: exo_msk::model::compile failed on {file}: {e}"),
         }
     }
+    models.push(("builtin:arm26".to_string(), exo_msk::model::arm26()));
     for (file, model) in &models {
         let model = model.clone();
         let cnames: Vec<String> = model.coordinates.iter().map(|c| c.name.clone()).collect();
