@@ -4,6 +4,7 @@ use crate::ids::{BodyId, CoordinateId, JointId};
 use crate::model::Model;
 use crate::spatial::{Transform, rotation_about_axis};
 use nalgebra::{Matrix3, Vector3};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Body and joint kinematics at one state (position, velocity and bias-acceleration stages).
 ///
@@ -38,6 +39,40 @@ pub struct Kinematics {
     w_axes_F: Vec<[Vector3<f64>; 3]>,
     s_d1: Vec<[f64; 6]>,
     s_d2: Vec<[f64; 6]>,
+    // reuse of the position stage (pure functions of unchanged inputs give the same bits)
+    memo: PositionMemo,
+}
+
+/// What [`update_positions`] remembers to skip work whose inputs did not change: per joint the
+/// axis arguments and values of the last call, each rotation axis's matrix, the joint
+/// transform, and per body whether its pose changed in the current call.
+#[derive(Clone, Debug)]
+struct PositionMemo {
+    /// Per joint: the memo holds this joint's values (false until it was computed once).
+    valid: Vec<bool>,
+    /// Per joint and axis: the argument of the axis function (bits), 0 without a coordinate.
+    x_bits: Vec<[u64; 6]>,
+    /// Per joint and axis: the axis value `s_k`.
+    s: Vec<[f64; 6]>,
+    /// Per joint: the three axis rotations `R_k = rotation_about_axis(s_k, axis_k)`.
+    rot: Vec<[Matrix3<f64>; 3]>,
+    /// Per joint: `X_FM`.
+    X_FM: Vec<Transform>,
+    /// Per joint: `X_BM⁻¹`.
+    X_MB: Vec<Transform>,
+    /// Per body: its pose was recomputed in the current call (ground never is).
+    body_changed: Vec<bool>,
+    /// Per body: a stamp that changes whenever its pose is recomputed, unique across all
+    /// `Kinematics` (0 for ground, whose pose is always the identity).
+    pose_stamp: Vec<u64>,
+}
+
+/// Source of pose stamps.
+static NEXT_POSE_STAMP: AtomicU64 = AtomicU64::new(1);
+
+#[inline]
+fn new_pose_stamp() -> u64 {
+    NEXT_POSE_STAMP.fetch_add(1, Ordering::Relaxed)
 }
 
 impl Kinematics {
@@ -70,6 +105,16 @@ impl Kinematics {
             w_axes_F: vec![[z; 3]; nj],
             s_d1: vec![[0.0; 6]; nj],
             s_d2: vec![[0.0; 6]; nj],
+            memo: PositionMemo {
+                valid: vec![false; nj],
+                x_bits: vec![[0; 6]; nj],
+                s: vec![[0.0; 6]; nj],
+                rot: vec![[Matrix3::identity(); 3]; nj],
+                X_FM: vec![Transform::IDENTITY; nj],
+                X_MB: vec![Transform::IDENTITY; nj],
+                body_changed: vec![true; nb],
+                pose_stamp: (0..nb).map(|b| if b == 0 { 0 } else { new_pose_stamp() }).collect(),
+            },
         }
     }
 
@@ -93,6 +138,13 @@ impl Kinematics {
         self.H_v[c.index()] + self.H_w[c.index()].cross(&(p_G - self.p_GMo[j]))
     }
 
+    /// A stamp of body `b`'s pose: equal stamps (from any `Kinematics`) mean the same pose,
+    /// bit for bit, as long as the poses are only set by [`update_positions`].
+    #[inline]
+    pub(crate) fn pose_stamp(&self, b: BodyId) -> u64 {
+        self.memo.pose_stamp.get(b.index()).copied().unwrap_or(u64::MAX)
+    }
+
     /// Velocity in ground of a point at `p_G` (ground coordinates) fixed on body `b`, m/s.
     #[inline]
     pub fn point_velocity(&self, b: BodyId, p_G: &Vector3<f64>) -> Vector3<f64> {
@@ -102,42 +154,88 @@ impl Kinematics {
 }
 
 /// Position stage: body poses, joint frames and Jacobian columns from `q`.
+///
+/// Work whose inputs are bitwise unchanged since the previous call on the same `kin` is skipped
+/// (a joint whose coordinates and parent pose are unchanged, an axis whose argument is
+/// unchanged, e.g. the constant axes and locked coordinates): the results are the same bits as a
+/// full recomputation. The model's joints must not change between calls on one `Kinematics`
+/// (build a new one with [`Kinematics::new`] after editing them).
 pub fn update_positions(model: &Model, q: &[f64], kin: &mut Kinematics) {
     kin.X_GB[0] = Transform::IDENTITY;
+    kin.memo.body_changed[0] = false;
     for (j, joint) in model.joints.iter().enumerate() {
-        // axis values and derivatives
-        let mut s = [0.0; 6];
-        let mut d1 = [0.0; 6];
-        let mut d2 = [0.0; 6];
+        let child = joint.child_body.index();
+        let parent_changed = kin.memo.body_changed[joint.parent_body.index()];
+        // the axis arguments
+        let mut x = [0.0; 6];
+        let mut x_bits = [0u64; 6];
         for k in 0..6 {
-            let ax = &joint.axes[k];
-            let x = ax.coordinate.map_or(0.0, |c| q[c.index()]);
-            let v = ax.function.eval(x);
-            s[k] = v[0];
-            if ax.coordinate.is_some() {
-                d1[k] = v[1];
-                d2[k] = v[2];
-            }
+            x[k] = joint.axes[k].coordinate.map_or(0.0, |c| q[c.index()]);
+            x_bits[k] = x[k].to_bits();
         }
-        let R1 = rotation_about_axis(s[0], &joint.axes[0].axis);
-        let R2 = rotation_about_axis(s[1], &joint.axes[1].axis);
-        let R3 = rotation_about_axis(s[2], &joint.axes[2].axis);
-        let R12 = R1 * R2;
-        let R_FM: Matrix3<f64> = R12 * R3;
-        let w_axes = [joint.axes[0].axis, R1 * joint.axes[1].axis, R12 * joint.axes[2].axis];
-        let p_FM = joint.axes[3].axis * s[3] + joint.axes[4].axis * s[4] + joint.axes[5].axis * s[5];
-        let X_FM = Transform::new(R_FM, p_FM);
+        let valid = kin.memo.valid[j];
+        let same_q = valid && x_bits == kin.memo.x_bits[j];
+        if same_q && !parent_changed {
+            // every output of this joint would come out the same
+            kin.memo.body_changed[child] = false;
+            continue;
+        }
+        kin.memo.body_changed[child] = true;
+        kin.memo.pose_stamp[child] = new_pose_stamp();
+        if !same_q {
+            // axis values and derivatives (unchanged arguments keep their values)
+            let mut s = kin.memo.s[j];
+            let mut d1 = kin.s_d1[j];
+            let mut d2 = kin.s_d2[j];
+            for k in 0..6 {
+                if valid && x_bits[k] == kin.memo.x_bits[j][k] {
+                    continue;
+                }
+                let ax = &joint.axes[k];
+                let v = ax.function.eval(x[k]);
+                s[k] = v[0];
+                if ax.coordinate.is_some() {
+                    d1[k] = v[1];
+                    d2[k] = v[2];
+                } else {
+                    d1[k] = 0.0;
+                    d2[k] = 0.0;
+                }
+            }
+            let mut rot = kin.memo.rot[j];
+            for k in 0..3 {
+                if !valid || s[k].to_bits() != kin.memo.s[j][k].to_bits() {
+                    rot[k] = rotation_about_axis(s[k], &joint.axes[k].axis);
+                }
+            }
+            let [R1, R2, R3] = rot;
+            let R12 = R1 * R2;
+            let R_FM: Matrix3<f64> = R12 * R3;
+            let w_axes = [joint.axes[0].axis, R1 * joint.axes[1].axis, R12 * joint.axes[2].axis];
+            let p_FM = joint.axes[3].axis * s[3] + joint.axes[4].axis * s[4] + joint.axes[5].axis * s[5];
+            kin.memo.X_FM[j] = Transform::new(R_FM, p_FM);
+            if !valid {
+                kin.memo.X_MB[j] = joint.X_BM.inverse();
+            }
+            kin.memo.x_bits[j] = x_bits;
+            kin.memo.s[j] = s;
+            kin.memo.rot[j] = rot;
+            kin.memo.valid[j] = true;
+            kin.p_FM_F[j] = p_FM;
+            kin.w_axes_F[j] = w_axes;
+            kin.s_d1[j] = d1;
+            kin.s_d2[j] = d2;
+        }
+        let X_FM = kin.memo.X_FM[j];
         let X_GP = kin.X_GB[joint.parent_body.index()];
         let X_GF = X_GP.compose(&joint.X_PF);
         let X_GM = X_GF.compose(&X_FM);
-        kin.X_GB[joint.child_body.index()] = X_GM.compose(&joint.X_BM.inverse());
+        kin.X_GB[child] = X_GM.compose(&kin.memo.X_MB[j]);
         kin.X_GF[j] = X_GF;
         kin.p_GMo[j] = X_GM.p;
-        kin.p_FM_F[j] = p_FM;
-        kin.w_axes_F[j] = w_axes;
-        kin.s_d1[j] = d1;
-        kin.s_d2[j] = d2;
         // Jacobian columns of this joint's coordinates
+        let w_axes = kin.w_axes_F[j];
+        let d1 = kin.s_d1[j];
         for &c in &joint.coordinates {
             let mut hw = Vector3::zeros();
             let mut hv = Vector3::zeros();

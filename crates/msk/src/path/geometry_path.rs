@@ -13,11 +13,13 @@
 //! this is reproduced here because it changes the numbers when several wraps interact.
 #![allow(non_snake_case)]
 
-use super::wrap::{WrapCode, WrapMethod, WrapResult, wrap_cylinder, wrap_ellipsoid, wrap_sphere};
-use crate::ids::{BodyId, CoordinateId, PathId, WrapId};
-use crate::model::{Model, PathPointKind, WrapShape};
+use super::wrap::{WrapCode, WrapMethod, wrap_cylinder, wrap_ellipsoid, wrap_sphere};
+use crate::ids::{BodyId, CoordinateId, PathId};
+use crate::model::{Model, PathPointKind, WrapObject, WrapShape};
 use crate::multibody::{BodyForce, Kinematics};
+use crate::spatial::Transform;
 use nalgebra::Vector3;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 type V3 = Vector3<f64>;
 
@@ -29,8 +31,8 @@ const SIGNIFICANT_REAL: f64 = 2.0097183471152322e-14;
 const CONDITIONAL_RANGE_TOL: f64 = 1e-5;
 /// applyWrapObjects stops when the length changes by less than this between passes, m.
 const PASS_LENGTH_TOL_M: f64 = 0.0005;
-/// Remembered wrap results per wrap object.
-const CACHE_SLOTS: usize = 16;
+/// Slots of the shared wrap memo per wrap object.
+const CACHE_SLOTS: usize = 64;
 
 /// Where an element of the current path comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,6 +68,11 @@ pub struct PathEntry {
 }
 
 /// Per-path buffers and results of [`update_path_geometry`] / [`update_path_speed`].
+///
+/// Besides the results it remembers, between evaluations, what does not need recomputing when
+/// the poses it depends on are unchanged (ground locations of fixed points, their locations in
+/// each wrap frame, and the wrap result of each segment). Everything reused is bitwise what a
+/// fresh computation would give; a `PathWorkspace` belongs to one path of one model.
 #[derive(Clone, Debug)]
 pub struct PathWorkspace {
     /// Path length, m.
@@ -81,28 +88,90 @@ pub struct PathWorkspace {
     /// Number of applyWrapObjects passes of the last evaluation.
     pub passes: usize,
     // scratch, sized by `new`
+    /// Number of path points (entries `0..n_points` are path points, then two per PathWrap).
+    n_points: usize,
+    /// The path being built.
     seq: Vec<Entry>,
-    point_active: Vec<bool>,
-    point_g: Vec<V3>,
-    point_loc: Vec<V3>,
-    point_dloc: Vec<V3>,
-    wrap_pts: Vec<[WrapPointState; 2]>,
+    /// Per entry: body, body-frame location, ground location (path points: current; wrap
+    /// points: the frozen G once `frozen`), whether G is frozen (always for path points),
+    /// whether G was computed from the current location, and the wrap object (`NO_OBJECT` for
+    /// path points).
+    ent_body: Vec<BodyId>,
+    ent_loc: Vec<V3>,
+    ent_g: Vec<V3>,
+    ent_frozen: Vec<bool>,
+    ent_fresh: Vec<bool>,
+    ent_object: Vec<u32>,
+    /// Per path point: active, moving, `dloc/dq`, and the pose stamp its ground location was
+    /// computed at (`NEVER` if not reusable).
+    pt_active: Vec<bool>,
+    pt_moving: Vec<bool>,
+    pt_dloc: Vec<V3>,
+    pt_stamp: Vec<u64>,
+    /// Per PathWrap and path point (`w * n_points + i`): the point's location in the wrap frame
+    /// and the pose stamps (point body, wrap body) it was computed at.
+    pt_in_wrap: Vec<V3>,
+    pt_in_wrap_stamp: Vec<[u64; 2]>,
     order: Vec<usize>,
     result: Vec<WrapCode>,
+    /// Per PathWrap, `seg_slots` remembered segments: ids for the lookup, then the slots.
+    seg_slots: usize,
+    seg_ids: Vec<u64>,
+    segs: Vec<SegmentSlot>,
+    /// Per PathWrap: the slot the next new segment replaces.
+    seg_next: Vec<usize>,
+    /// The [`WrapCache::stamp`] the segment memo was filled under.
+    memo_stamp: u64,
 }
 
-/// An element of the path being built.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Entry {
-    Point(usize),
-    Wrap(usize, u8),
+/// An element of the path being built: `i` for path point `i`, `n_points + 2 w + end` for end
+/// 0/1 of PathWrap `w`.
+type Entry = u32;
+/// `ent_object` of a path point.
+const NO_OBJECT: u32 = u32::MAX;
+/// A stamp that matches no pose.
+const NEVER: u64 = u64::MAX;
+
+/// What the path needs from one wrapPathSegment: code, validity, arc length and the tangent
+/// points in the wrap object's body frame.
+#[derive(Clone, Copy, Debug)]
+struct SegmentOut {
+    code: WrapCode,
+    valid: bool,
+    wrap_path_length_m: f64,
+    r1_in_body: V3,
+    r2_in_body: V3,
 }
 
-/// State of one of the two wrap points owned by a PathWrap.
-#[derive(Clone, Copy, Debug, Default)]
-struct WrapPointState {
-    location_in_body: V3,
-    frozen_g: Option<V3>,
+const EMPTY_OUT: SegmentOut = SegmentOut {
+    code: WrapCode::NoWrap,
+    valid: false,
+    wrap_path_length_m: 0.0,
+    r1_in_body: V3::new(0.0, 0.0, 0.0),
+    r2_in_body: V3::new(0.0, 0.0, 0.0),
+};
+
+/// The last result of one segment (pair of consecutive entries) of one PathWrap: its wrap-frame
+/// inputs (bits) and, when both ends are fixed path points, the pose stamps (point bodies, wrap
+/// body) they were computed at; the same stamps mean the same inputs.
+#[derive(Clone, Copy, Debug)]
+struct SegmentSlot {
+    key: [u64; 6],
+    stamps: [u64; 3],
+    out: SegmentOut,
+}
+
+const EMPTY_SEGMENT: u64 = u64::MAX;
+const EMPTY_SLOT: SegmentSlot = SegmentSlot { key: [0; 6], stamps: [NEVER; 3], out: EMPTY_OUT };
+
+/// Bitwise equality of two keys (without a memcmp call).
+#[inline(always)]
+fn same_key<const N: usize>(a: &[u64; N], b: &[u64; N]) -> bool {
+    let mut diff = 0;
+    for k in 0..N {
+        diff |= a[k] ^ b[k];
+    }
+    diff == 0
 }
 
 impl PathWorkspace {
@@ -112,22 +181,57 @@ impl PathWorkspace {
         let n = gp.points.len();
         let w = gp.wraps.len();
         let z = V3::zeros();
+        let ne = n + 2 * w;
+        let mut ent_body: Vec<BodyId> = gp.points.iter().map(|p| p.body).collect();
+        let mut ent_object = vec![NO_OBJECT; n];
+        for ws in &gp.wraps {
+            let body = model.wrap_objects.get(ws.wrap.index()).map_or(BodyId::GROUND, |wo| wo.body);
+            ent_body.extend([body, body]);
+            ent_object.extend([ws.wrap.0, ws.wrap.0]);
+        }
+        let seg_slots = 4 * ne.max(1);
         Self {
             length_m: 0.0,
             speed_m_per_s: 0.0,
-            points: Vec::with_capacity(n + 2 * w),
+            points: Vec::with_capacity(ne),
             wrap_in_path: vec![false; w],
-            passes: 0,
-            seq: Vec::with_capacity(n + 2 * w),
-            point_active: vec![false; n],
-            point_g: vec![z; n],
-            point_loc: vec![z; n],
-            point_dloc: vec![z; n],
-            wrap_pts: vec![[WrapPointState::default(); 2]; w],
             wrap_length_m: vec![0.0; w],
+            passes: 0,
+            n_points: n,
+            seq: Vec::with_capacity(ne),
+            ent_body,
+            ent_loc: vec![z; ne],
+            ent_g: vec![z; ne],
+            ent_frozen: vec![false; ne],
+            ent_fresh: vec![false; ne],
+            ent_object,
+            pt_active: vec![false; n],
+            pt_moving: vec![false; n],
+            pt_dloc: vec![z; n],
+            pt_stamp: vec![NEVER; n],
+            pt_in_wrap: vec![z; w * n],
+            pt_in_wrap_stamp: vec![[NEVER; 2]; w * n],
             order: Vec::with_capacity(w),
             result: vec![WrapCode::NoWrap; w],
+            seg_slots,
+            seg_ids: vec![EMPTY_SEGMENT; w * seg_slots],
+            segs: vec![EMPTY_SLOT; w * seg_slots],
+            seg_next: vec![0; w],
+            memo_stamp: 0,
         }
+    }
+
+    /// Entry of end `end` of PathWrap `w`.
+    #[inline]
+    fn wrap_entry(&self, w: usize, end: usize) -> Entry {
+        (self.n_points + 2 * w + end) as Entry
+    }
+
+    /// PathWrap and end of a wrap entry.
+    #[inline]
+    fn wrap_of(&self, e: Entry) -> (usize, usize) {
+        let k = e as usize - self.n_points;
+        (k / 2, k % 2)
     }
 }
 
@@ -135,20 +239,28 @@ impl PathWorkspace {
 #[derive(Clone, Copy, Debug)]
 struct CacheSlot {
     key: [u64; 7],
-    result: WrapResult,
-    r1_in_body: V3,
-    r2_in_body: V3,
+    out: SegmentOut,
 }
 
-/// Memo of wrap computations, shared by all paths: a call whose inputs (wrap object, the two
-/// points in the wrap frame, single-wrap flag, ellipsoid method) are bitwise identical to one of
-/// the last few calls on that object reuses its result. This makes wraps between rigidly
-/// connected points (e.g. ground and a humerus whose shoulder is locked) free after the first
-/// evaluation, and a wrap shared by several muscles is computed once.
+/// A slot no key matches (the last word of a real key is < 8).
+const EMPTY_CACHE_SLOT: CacheSlot = CacheSlot { key: [u64::MAX; 7], out: EMPTY_OUT };
+
+/// Source of [`WrapCache`] stamps (unique per cache and per clear).
+static NEXT_STAMP: AtomicU64 = AtomicU64::new(1);
+
+/// Memo of wrap computations: a call whose inputs (wrap object, the two points in the wrap
+/// frame, single-wrap flag, ellipsoid method) are bitwise identical to an earlier one reuses
+/// its result, which is therefore exactly what the computation would give.
+///
+/// Two levels: each path remembers the last result of every segment of each of its PathWraps
+/// (in its [`PathWorkspace`]; this makes wraps between rigidly connected points, e.g. ground
+/// and a humerus whose shoulder is locked, free after the first evaluation), and this shared
+/// table, hashed by the inputs, lets a wrap shared by several paths be computed once.
 #[derive(Clone, Debug)]
 pub struct WrapCache {
-    slots: Vec<[Option<CacheSlot>; CACHE_SLOTS]>,
-    next: Vec<usize>,
+    slots: Vec<[CacheSlot; CACHE_SLOTS]>,
+    /// Identifies this cache's contents for the per-path memos (changes on `clear`).
+    stamp: u64,
     /// Number of calls answered from the memo.
     pub hits: u64,
     /// Number of calls computed.
@@ -161,15 +273,22 @@ impl WrapCache {
     /// An empty memo for the wrap objects of `model`.
     pub fn new(model: &Model) -> Self {
         let n = model.wrap_objects.len();
-        Self { slots: vec![[None; CACHE_SLOTS]; n], next: vec![0; n], hits: 0, misses: 0, enabled: true }
+        Self {
+            slots: vec![[EMPTY_CACHE_SLOT; CACHE_SLOTS]; n],
+            stamp: NEXT_STAMP.fetch_add(1, Ordering::Relaxed),
+            hits: 0,
+            misses: 0,
+            enabled: true,
+        }
     }
 
-    /// Forget everything (e.g. after editing the model's wrap objects).
+    /// Forget everything (e.g. after editing the model's wrap objects), including what the
+    /// paths evaluated with this cache remember.
     pub fn clear(&mut self) {
         for s in &mut self.slots {
-            *s = [None; CACHE_SLOTS];
+            *s = [EMPTY_CACHE_SLOT; CACHE_SLOTS];
         }
-        self.next.iter_mut().for_each(|n| *n = 0);
+        self.stamp = NEXT_STAMP.fetch_add(1, Ordering::Relaxed);
     }
 }
 
@@ -192,46 +311,59 @@ fn cache_key(p1: &V3, p2: &V3, single_wrap: bool, method: WrapMethod) -> [u64; 7
     ]
 }
 
+/// Slot of a key in the shared table.
+#[inline]
+fn cache_index(key: &[u64; 7]) -> usize {
+    let mut h = 0x9e37_79b9_7f4a_7c15u64;
+    for k in key {
+        h = (h ^ k).wrapping_mul(0x0100_0000_01b3).rotate_left(29);
+    }
+    (h.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 58) as usize % CACHE_SLOTS
+}
+
 /// WrapObject::wrapPathSegment: the shape's wrapLine in the wrap frame for two points given in
-/// the wrap object's body frame; tangent points returned in the body frame too.
+/// the wrap frame; tangent points returned in the wrap object's body frame. Looked up in the
+/// shared memo first.
+#[inline(never)]
 fn wrap_path_segment(
-    model: &Model,
-    wrap: WrapId,
-    p1_B: &V3,
-    p2_B: &V3,
+    wo: &WrapObject,
+    wi: usize,
+    p1: &V3,
+    p2: &V3,
     single_wrap: bool,
     method: WrapMethod,
     cache: &mut WrapCache,
-) -> (WrapResult, V3, V3) {
-    let wo = &model.wrap_objects[wrap.index()];
-    let p1 = wo.X_BW.apply_inverse(p1_B);
-    let p2 = wo.X_BW.apply_inverse(p2_B);
-    let wi = wrap.index();
-    let key = cache_key(&p1, &p2, single_wrap, method);
-    if cache.enabled && wi < cache.slots.len() {
-        for s in cache.slots[wi].iter().flatten() {
-            // first word first: most misses differ there, and this avoids a memcmp call
-            if s.key[0] == key[0] && s.key[1..] == key[1..] {
-                cache.hits += 1;
-                return (s.result, s.r1_in_body, s.r2_in_body);
-            }
+) -> SegmentOut {
+    let key = cache_key(p1, p2, single_wrap, method);
+    let slot = cache_index(&key);
+    let use_cache = cache.enabled && wi < cache.slots.len();
+    if use_cache {
+        let s = &cache.slots[wi][slot];
+        if same_key(&s.key, &key) {
+            cache.hits += 1;
+            return s.out;
         }
     }
     let res = match wo.shape {
         WrapShape::Cylinder { radius_m, length_m } => {
-            wrap_cylinder(&p1, &p2, radius_m, length_m, &wo.quadrant, single_wrap)
+            wrap_cylinder(p1, p2, radius_m, length_m, &wo.quadrant, single_wrap)
         }
-        WrapShape::Ellipsoid { dimensions_m } => wrap_ellipsoid(&p1, &p2, &dimensions_m, &wo.quadrant, method),
-        WrapShape::Sphere { radius_m } => wrap_sphere(&p1, &p2, radius_m, &wo.quadrant),
+        WrapShape::Ellipsoid { dimensions_m } => wrap_ellipsoid(p1, p2, &dimensions_m, &wo.quadrant, method),
+        WrapShape::Sphere { radius_m } => wrap_sphere(p1, p2, radius_m, &wo.quadrant),
     };
     let (r1_B, r2_B) = if res.valid { (wo.X_BW.apply(&res.r1), wo.X_BW.apply(&res.r2)) } else { (res.r1, res.r2) };
+    let out = SegmentOut {
+        code: res.code,
+        valid: res.valid,
+        wrap_path_length_m: res.wrap_path_length_m,
+        r1_in_body: r1_B,
+        r2_in_body: r2_B,
+    };
     cache.misses += 1;
-    if cache.enabled && wi < cache.slots.len() {
-        let k = cache.next[wi];
-        cache.slots[wi][k] = Some(CacheSlot { key, result: res, r1_in_body: r1_B, r2_in_body: r2_B });
-        cache.next[wi] = (k + 1) % CACHE_SLOTS;
+    if use_cache {
+        cache.slots[wi][slot] = CacheSlot { key, out };
     }
-    (res, r1_B, r2_B)
+    out
 }
 
 /// Context of one path evaluation.
@@ -242,93 +374,66 @@ struct Eval<'a> {
 }
 
 impl Eval<'_> {
-    /// Body of an entry.
-    #[inline]
-    fn body(&self, e: Entry) -> BodyId {
-        match e {
-            Entry::Point(i) => self.path.points[i].body,
-            Entry::Wrap(w, _) => self.model.wrap_objects[self.path.wraps[w].wrap.index()].body,
-        }
-    }
-
-    /// Wrap object of an entry (None for path points).
-    #[inline]
-    fn wrap_object(&self, e: Entry) -> Option<WrapId> {
-        match e {
-            Entry::Point(_) => None,
-            Entry::Wrap(w, _) => Some(self.path.wraps[w].wrap),
-        }
-    }
-
-    /// Current body-frame location of an entry.
-    #[inline]
-    fn location(&self, pw: &PathWorkspace, e: Entry) -> V3 {
-        match e {
-            Entry::Point(i) => pw.point_loc[i],
-            Entry::Wrap(w, k) => pw.wrap_pts[w][k as usize].location_in_body,
-        }
-    }
-
-    /// Current ground location of an entry.
-    #[inline]
-    fn current_g(&self, pw: &PathWorkspace, e: Entry) -> V3 {
-        match e {
-            Entry::Point(i) => pw.point_g[i],
-            Entry::Wrap(w, k) => {
-                self.kin.X_GB[self.body(e).index()].apply(&pw.wrap_pts[w][k as usize].location_in_body)
-            }
-        }
-    }
-
-    /// Frozen ground location G of an entry (freezes it on first read).
+    /// Frozen ground location G of an entry (freezes a wrap point on its first read).
     #[inline]
     fn g(&self, pw: &mut PathWorkspace, e: Entry) -> V3 {
-        match e {
-            Entry::Point(i) => pw.point_g[i],
-            Entry::Wrap(w, k) => {
-                let body = self.body(e);
-                let st = &mut pw.wrap_pts[w][k as usize];
-                match st.frozen_g {
-                    Some(g) => g,
-                    None => {
-                        let g = self.kin.X_GB[body.index()].apply(&st.location_in_body);
-                        st.frozen_g = Some(g);
-                        g
-                    }
-                }
-            }
+        let e = e as usize;
+        if !pw.ent_frozen[e] {
+            pw.ent_g[e] = self.kin.X_GB[pw.ent_body[e].index()].apply(&pw.ent_loc[e]);
+            pw.ent_frozen[e] = true;
+            pw.ent_fresh[e] = true;
+        }
+        pw.ent_g[e]
+    }
+
+    /// An entry's current location in the frame of body `b` (posed `X_Gb`).
+    #[inline]
+    fn location_in(&self, pw: &PathWorkspace, e: usize, b: BodyId, X_Gb: &Transform) -> V3 {
+        let own = pw.ent_body[e];
+        if own == b {
+            pw.ent_loc[e]
+        } else if e < pw.n_points {
+            X_Gb.apply_inverse(&pw.ent_g[e])
+        } else {
+            X_Gb.apply_inverse(&self.kin.X_GB[own.index()].apply(&pw.ent_loc[e]))
         }
     }
 
-    /// A point's location expressed in the frame of body `b` (current locations).
+    /// An entry's location in the wrap frame of PathWrap `w` (object `wo` on body `B` posed
+    /// `X_GB`); a fixed point's is remembered for the poses it was computed at.
     #[inline]
-    fn location_in(&self, pw: &PathWorkspace, e: Entry, b: BodyId) -> V3 {
-        let own = self.body(e);
-        if own == b {
-            self.location(pw, e)
-        } else {
-            let p_G = self.current_g(pw, e);
-            self.kin.X_GB[b.index()].apply_inverse(&p_G)
+    fn location_in_wrap(&self, pw: &mut PathWorkspace, w: usize, wo: &WrapObject, X_GB: &Transform, e: Entry) -> V3 {
+        let e = e as usize;
+        if e >= pw.n_points || pw.pt_moving[e] {
+            return wo.X_BW.apply_inverse(&self.location_in(pw, e, wo.body, X_GB));
         }
+        let k = w * pw.n_points + e;
+        let stamps = [self.kin.pose_stamp(pw.ent_body[e]), self.kin.pose_stamp(wo.body)];
+        if pw.pt_in_wrap_stamp[k] == stamps {
+            return pw.pt_in_wrap[k];
+        }
+        let p = wo.X_BW.apply_inverse(&self.location_in(pw, e, wo.body, X_GB));
+        pw.pt_in_wrap[k] = p;
+        pw.pt_in_wrap_stamp[k] = stamps;
+        p
     }
 
     /// calcLengthAfterPathComputation: Σ segment lengths with G, wrap arcs for tangent-point pairs.
     fn length(&self, pw: &mut PathWorkspace) -> f64 {
         let mut length = 0.0;
-        for i in 0..pw.seq.len().saturating_sub(1) {
-            let (a, b) = (pw.seq[i], pw.seq[i + 1]);
-            match (self.wrap_object(a), self.wrap_object(b)) {
-                (Some(wa), Some(wb)) if wa == wb => {
-                    // the arc length is held by the second wrap point of a PathWrap
-                    if let Entry::Wrap(w, 1) = b {
-                        length += pw.wrap_length_m[w];
-                    }
+        for i in 1..pw.seq.len() {
+            let (a, b) = (pw.seq[i - 1], pw.seq[i]);
+            let (oa, ob) = (pw.ent_object[a as usize], pw.ent_object[b as usize]);
+            if oa != NO_OBJECT && oa == ob {
+                // the arc length is held by the second wrap point of a PathWrap
+                let (w, end) = pw.wrap_of(b);
+                if end == 1 {
+                    length += pw.wrap_length_m[w];
                 }
-                _ => {
-                    let ga = self.g(pw, a);
-                    let gb = self.g(pw, b);
-                    length += (gb - ga).norm();
-                }
+            } else {
+                let ga = self.g(pw, a);
+                let gb = self.g(pw, b);
+                length += (gb - ga).norm();
             }
         }
         length
@@ -336,19 +441,94 @@ impl Eval<'_> {
 
     /// Removes PathWrap `w`'s two points from the path if present.
     fn remove_wrap_points(pw: &mut PathWorkspace, w: usize) {
-        if let Some(j) = pw.seq.iter().position(|e| *e == Entry::Wrap(w, 0)) {
-            pw.seq.remove(j);
-            if j < pw.seq.len() && pw.seq[j] == Entry::Wrap(w, 1) {
-                pw.seq.remove(j);
-            }
-        }
+        let first = pw.wrap_entry(w, 0);
+        let Some(j) = pw.seq.iter().position(|e| *e == first) else { return };
+        let n = if j + 1 < pw.seq.len() && pw.seq[j + 1] == first + 1 { 2 } else { 1 };
+        let len = pw.seq.len();
+        pw.seq.copy_within(j + n..len, j);
+        pw.seq.truncate(len - n);
     }
 
-    /// GeometryPath::applyWrapObjects (spec §3).
-    fn apply_wrap_objects(&self, pw: &mut PathWorkspace, cache: &mut WrapCache) {
+    /// Inserts PathWrap `w`'s two points at `at` and `at + 1`.
+    fn insert_wrap_points(pw: &mut PathWorkspace, w: usize, at: usize) {
+        let len = pw.seq.len();
+        let first = pw.wrap_entry(w, 0);
+        pw.seq.extend([first, first + 1]);
+        pw.seq.copy_within(at..len, at + 2);
+        pw.seq[at] = first;
+        pw.seq[at + 1] = first + 1;
+    }
+
+    /// The wrap of segment `e1`-`e2` for PathWrap `w` (object `wo`, index `wi`, body posed
+    /// `X_GB`): from the path's memo of that segment, else the shared memo, else computed.
+    #[allow(clippy::too_many_arguments)]
+    fn wrap_segment(
+        &self,
+        pw: &mut PathWorkspace,
+        w: usize,
+        wo: &WrapObject,
+        X_GB: &Transform,
+        e1: Entry,
+        e2: Entry,
+        single_wrap: bool,
+        cache: &mut WrapCache,
+    ) -> SegmentOut {
+        let ws = &self.path.wraps[w];
+        let wi = ws.wrap.index();
+        if !cache.enabled {
+            let p1 = self.location_in_wrap(pw, w, wo, X_GB, e1);
+            let p2 = self.location_in_wrap(pw, w, wo, X_GB, e2);
+            return wrap_path_segment(wo, wi, &p1, &p2, single_wrap, ws.method, cache);
+        }
+        let id = ((e1 as u64) << 32) | e2 as u64;
+        let base = w * pw.seg_slots;
+        let slots = base..base + pw.seg_slots;
+        // both ends fixed path points: the inputs are those of the same poses
+        let (i1, i2) = (e1 as usize, e2 as usize);
+        let fixed = i1 < pw.n_points && i2 < pw.n_points && !pw.pt_moving[i1] && !pw.pt_moving[i2];
+        if fixed {
+            let stamps = [
+                self.kin.pose_stamp(pw.ent_body[i1]),
+                self.kin.pose_stamp(pw.ent_body[i2]),
+                self.kin.pose_stamp(wo.body),
+            ];
+            for k in slots.clone() {
+                if pw.seg_ids[k] == id && pw.segs[k].stamps == stamps {
+                    cache.hits += 1;
+                    return pw.segs[k].out;
+                }
+            }
+        }
+        let p1 = self.location_in_wrap(pw, w, wo, X_GB, e1);
+        let p2 = self.location_in_wrap(pw, w, wo, X_GB, e2);
+        let key =
+            [p1[0].to_bits(), p1[1].to_bits(), p1[2].to_bits(), p2[0].to_bits(), p2[1].to_bits(), p2[2].to_bits()];
+        let stamps = if fixed {
+            [self.kin.pose_stamp(pw.ent_body[i1]), self.kin.pose_stamp(pw.ent_body[i2]), self.kin.pose_stamp(wo.body)]
+        } else {
+            [NEVER; 3]
+        };
+        for k in slots {
+            if pw.seg_ids[k] == id && same_key(&pw.segs[k].key, &key) {
+                pw.segs[k].stamps = stamps;
+                cache.hits += 1;
+                return pw.segs[k].out;
+            }
+        }
+        let out = wrap_path_segment(wo, wi, &p1, &p2, single_wrap, ws.method, cache);
+        let k = base + pw.seg_next[w] % pw.seg_slots;
+        pw.seg_next[w] = (pw.seg_next[w] + 1) % pw.seg_slots;
+        pw.seg_ids[k] = id;
+        pw.segs[k] = SegmentSlot { key, stamps, out };
+        out
+    }
+
+    /// GeometryPath::applyWrapObjects (spec §3). Returns the length of the last pass when the
+    /// path was not changed after it (then it is the reported length).
+    fn apply_wrap_objects(&self, pw: &mut PathWorkspace, cache: &mut WrapCache) -> Option<f64> {
         let nw = self.path.wraps.len();
         if nw == 0 {
-            return;
+            return None;
         }
         let n_points = self.path.points.len() as i64;
         pw.order.clear();
@@ -356,6 +536,7 @@ impl Eval<'_> {
         let max_iter = if nw < 2 { 1 } else { 8 };
         let single_wrap = nw == 1;
         let mut last_length = f64::INFINITY;
+        let mut final_length = None;
         pw.passes = 0;
         for kk in 0..max_iter {
             pw.passes = kk + 1;
@@ -373,12 +554,12 @@ impl Eval<'_> {
                 // point range, 1-based inclusive in the file
                 let wrap_start = if ws.range[0] < 1 { 0 } else { ws.range[0] as i64 - 1 };
                 let wrap_end = if ws.range[1] < 1 { n_points - 1 } else { ws.range[1] as i64 - 1 };
-                let in_range = |k: i64| k >= 0 && k < n_points;
+                let active = |k: i64| k >= 0 && k < n_points && pw.pt_active[k as usize];
                 let mut smp = None;
                 let mut k = wrap_start;
                 while k <= wrap_end {
-                    if in_range(k) && pw.point_active[k as usize] {
-                        smp = Some(k as usize);
+                    if active(k) {
+                        smp = Some(k as Entry);
                         break;
                     }
                     k += 1;
@@ -386,17 +567,17 @@ impl Eval<'_> {
                 let mut emp = None;
                 let mut k = wrap_end;
                 while k >= wrap_start {
-                    if in_range(k) && pw.point_active[k as usize] {
-                        emp = Some(k as usize);
+                    if active(k) {
+                        emp = Some(k as Entry);
                         break;
                     }
                     k -= 1;
                 }
                 let (Some(smp), Some(emp)) = (smp, emp) else {
-                    return;
+                    return None;
                 };
-                let start = pw.seq.iter().position(|e| *e == Entry::Point(smp));
-                let end = pw.seq.iter().position(|e| *e == Entry::Point(emp));
+                let start = pw.seq.iter().position(|e| *e == smp);
+                let end = pw.seq.iter().position(|e| *e == emp);
                 let (Some(start), Some(end)) = (start, end) else {
                     continue;
                 };
@@ -408,23 +589,20 @@ impl Eval<'_> {
                 for pt1 in start..end {
                     let pt2 = pt1 + 1;
                     let (e1, e2) = (pw.seq[pt1], pw.seq[pt2]);
-                    if let (Some(a), Some(b)) = (self.wrap_object(e1), self.wrap_object(e2)) {
-                        if a == b {
-                            continue;
-                        }
+                    let (o1, o2) = (pw.ent_object[e1 as usize], pw.ent_object[e2 as usize]);
+                    if o1 != NO_OBJECT && o1 == o2 {
+                        continue;
                     }
-                    let p1_B = self.location_in(pw, e1, wo.body);
-                    let p2_B = self.location_in(pw, e2, wo.body);
-                    let (res, r1_B, r2_B) =
-                        wrap_path_segment(self.model, ws.wrap, &p1_B, &p2_B, single_wrap, ws.method, cache);
+                    let res = self.wrap_segment(pw, w, wo, &X_GB, e1, e2, single_wrap, cache);
                     pw.result[i] = res.code;
                     let usable = res.valid;
                     match res.code {
                         WrapCode::MandatoryWrap if usable => {
-                            best = Some((pt2, r1_B, r2_B, res.wrap_path_length_m));
+                            best = Some((pt2, res.r1_in_body, res.r2_in_body, res.wrap_path_length_m));
                             break;
                         }
                         WrapCode::Wrapped if usable => {
+                            let (r1_B, r2_B) = (res.r1_in_body, res.r2_in_body);
                             let g1 = self.g(pw, e1);
                             let g2 = self.g(pw, e2);
                             let r1_G = X_GB.apply(&r1_B);
@@ -443,16 +621,19 @@ impl Eval<'_> {
                     }
                 }
                 if let Some((at, r1_B, r2_B, len)) = best {
-                    pw.wrap_pts[w][0].location_in_body = r1_B;
-                    pw.wrap_pts[w][1].location_in_body = r2_B;
+                    let first = pw.wrap_entry(w, 0) as usize;
+                    pw.ent_loc[first] = r1_B;
+                    pw.ent_loc[first + 1] = r2_B;
+                    pw.ent_fresh[first] = false;
+                    pw.ent_fresh[first + 1] = false;
                     pw.wrap_length_m[w] = len;
-                    pw.seq.insert(at, Entry::Wrap(w, 0));
-                    pw.seq.insert(at + 1, Entry::Wrap(w, 1));
+                    Self::insert_wrap_points(pw, w, at);
                     last_inserted = Some(i);
                 }
             }
 
             let length = self.length(pw);
+            final_length = Some(length);
             if (length - last_length).abs() < PASS_LENGTH_TOL_M {
                 break;
             }
@@ -462,6 +643,7 @@ impl Eval<'_> {
                 pw.order[0] = 1;
                 pw.order[1] = 0;
                 Self::remove_wrap_points(pw, 0);
+                final_length = None;
             } else if kk == 0 && last_inserted.is_none_or(|j| j == 0) {
                 // The next pass would repeat this one exactly: every wrap would see the same
                 // path (only the first wrap in order, or none, added points, and it removes its
@@ -470,6 +652,7 @@ impl Eval<'_> {
                 break;
             }
         }
+        final_length
     }
 }
 
@@ -486,14 +669,14 @@ pub fn update_path_geometry(
     let gp = &model.paths[path.index()];
     let ev = Eval { model, path: gp, kin };
 
-    // path points: activity, current location, ground location (never stale)
+    // path points: activity, current location, ground location (never stale; a fixed point's
+    // is kept while its body's pose is unchanged)
     for (i, pt) in gp.points.iter().enumerate() {
-        let (active, loc, dloc) = match &pt.kind {
-            PathPointKind::Fixed => (true, pt.location_in_body_m, V3::zeros()),
+        let fixed_active = match &pt.kind {
+            PathPointKind::Fixed => Some(true),
             PathPointKind::Conditional { coordinate, range } => {
                 let x = q.get(coordinate.index()).copied().unwrap_or(0.0);
-                let active = range[0] - CONDITIONAL_RANGE_TOL <= x && x <= range[1] + CONDITIONAL_RANGE_TOL;
-                (active, pt.location_in_body_m, V3::zeros())
+                Some(range[0] - CONDITIONAL_RANGE_TOL <= x && x <= range[1] + CONDITIONAL_RANGE_TOL)
             }
             PathPointKind::Moving { functions, coordinates } => {
                 let mut loc = V3::zeros();
@@ -505,54 +688,80 @@ pub fn update_path_geometry(
                         dloc[k] = functions[k].eval(x)[1];
                     }
                 }
-                (true, loc, dloc)
+                pw.pt_active[i] = true;
+                pw.pt_moving[i] = true;
+                pw.pt_dloc[i] = dloc;
+                pw.pt_stamp[i] = NEVER;
+                pw.ent_loc[i] = loc;
+                pw.ent_g[i] = kin.X_GB[pt.body.index()].apply(&loc);
+                None
             }
         };
-        pw.point_active[i] = active;
-        pw.point_loc[i] = loc;
-        pw.point_dloc[i] = dloc;
-        pw.point_g[i] = kin.X_GB[pt.body.index()].apply(&loc);
+        if let Some(active) = fixed_active {
+            pw.pt_active[i] = active;
+            let stamp = kin.pose_stamp(pt.body);
+            if pw.pt_stamp[i] != stamp {
+                pw.pt_moving[i] = false;
+                pw.ent_loc[i] = pt.location_in_body_m;
+                pw.ent_g[i] = kin.X_GB[pt.body.index()].apply(&pt.location_in_body_m);
+                pw.pt_stamp[i] = stamp;
+            }
+        }
+        pw.ent_frozen[i] = true;
     }
-    // a new evaluation: nothing read yet
-    for wp in &mut pw.wrap_pts {
-        wp[0].frozen_g = None;
-        wp[1].frozen_g = None;
+    // a new evaluation: no wrap point read yet
+    let n = pw.n_points;
+    pw.ent_frozen[n..].iter_mut().for_each(|f| *f = false);
+    if pw.memo_stamp != cache.stamp {
+        pw.seg_ids.iter_mut().for_each(|s| *s = EMPTY_SEGMENT);
+        pw.memo_stamp = cache.stamp;
     }
 
     pw.seq.clear();
-    for i in 0..gp.points.len() {
-        if pw.point_active[i] {
-            pw.seq.push(Entry::Point(i));
+    for i in 0..n {
+        if pw.pt_active[i] {
+            pw.seq.push(i as Entry);
         }
     }
     pw.passes = 0;
-    ev.apply_wrap_objects(pw, cache);
-    pw.length_m = ev.length(pw);
+    // the reported length is recomputed the same way as the last pass's (same value)
+    pw.length_m = match ev.apply_wrap_objects(pw, cache) {
+        Some(length) => length,
+        None => ev.length(pw),
+    };
 
     // publish the final path
     pw.wrap_in_path.iter_mut().for_each(|b| *b = false);
     pw.points.clear();
     for j in 0..pw.seq.len() {
         let e = pw.seq[j];
-        let body = ev.body(e);
-        let loc = ev.location(pw, e);
-        let cur = ev.current_g(pw, e);
         let frozen = ev.g(pw, e);
-        let (source, dloc) = match e {
-            Entry::Point(i) => (PathEntrySource::Point(i), pw.point_dloc[i]),
-            Entry::Wrap(w, end) => {
-                pw.wrap_in_path[w] = true;
-                (PathEntrySource::Wrap { wrap: w, end }, V3::zeros())
+        let i = e as usize;
+        let body = pw.ent_body[i];
+        let loc = pw.ent_loc[i];
+        let entry = if i < n {
+            PathEntry {
+                source: PathEntrySource::Point(i),
+                body,
+                location_in_body_m: loc,
+                location_in_ground_m: frozen,
+                frozen_in_ground_m: frozen,
+                dlocation_dq: if pw.pt_moving[i] { pw.pt_dloc[i] } else { V3::zeros() },
+            }
+        } else {
+            let (w, end) = pw.wrap_of(e);
+            pw.wrap_in_path[w] = true;
+            let cur = if pw.ent_fresh[i] { frozen } else { kin.X_GB[body.index()].apply(&loc) };
+            PathEntry {
+                source: PathEntrySource::Wrap { wrap: w, end: end as u8 },
+                body,
+                location_in_body_m: loc,
+                location_in_ground_m: cur,
+                frozen_in_ground_m: frozen,
+                dlocation_dq: V3::zeros(),
             }
         };
-        pw.points.push(PathEntry {
-            source,
-            body,
-            location_in_body_m: loc,
-            location_in_ground_m: cur,
-            frozen_in_ground_m: frozen,
-            dlocation_dq: dloc,
-        });
+        pw.points.push(entry);
     }
 }
 
@@ -570,23 +779,27 @@ fn moving_argument(model: &Model, q: &[f64], c: Option<CoordinateId>) -> (f64, f
     }
 }
 
-/// The MovingPathPoint coordinates of a path entry, if it is one.
+/// The MovingPathPoint coordinates of entry `i` of the final path, if it is one.
 #[inline]
-fn moving_coordinates(model: &Model, path: PathId, e: &PathEntry) -> Option<[Option<CoordinateId>; 3]> {
-    match e.source {
-        PathEntrySource::Point(i) => match &model.paths[path.index()].points[i].kind {
-            PathPointKind::Moving { coordinates, .. } => Some(*coordinates),
-            _ => None,
-        },
-        PathEntrySource::Wrap { .. } => None,
+fn moving_coordinates(model: &Model, path: PathId, pw: &PathWorkspace, i: usize) -> Option<[Option<CoordinateId>; 3]> {
+    match pw.points[i].source {
+        PathEntrySource::Point(k) if pw.pt_moving.get(k).copied().unwrap_or(false) => {
+            match &model.paths[path.index()].points[k].kind {
+                PathPointKind::Moving { coordinates, .. } => Some(*coordinates),
+                _ => None,
+            }
+        }
+        _ => None,
     }
 }
 
-/// Velocity in ground of a path entry: body motion plus, for a MovingPathPoint, `R·(f'(q)·q̇)`.
+/// Velocity in ground of entry `i` of the final path: body motion plus, for a MovingPathPoint,
+/// `R·(f'(q)·q̇)`.
 #[inline]
-fn entry_velocity(model: &Model, path: PathId, e: &PathEntry, u: &[f64], kin: &Kinematics) -> V3 {
+fn entry_velocity(model: &Model, path: PathId, pw: &PathWorkspace, i: usize, u: &[f64], kin: &Kinematics) -> V3 {
+    let e = &pw.points[i];
     let mut v = kin.point_velocity(e.body, &e.location_in_ground_m);
-    if let Some(coords) = moving_coordinates(model, path, e) {
+    if let Some(coords) = moving_coordinates(model, path, pw, i) {
         let mut rel = V3::zeros();
         for k in 0..3 {
             if let Some(c) = coords[k] {
@@ -603,12 +816,17 @@ fn entry_velocity(model: &Model, path: PathId, e: &PathEntry, u: &[f64], kin: &K
 /// `pw.speed_m_per_s`.
 pub fn update_path_speed(model: &Model, path: PathId, u: &[f64], kin: &Kinematics, pw: &mut PathWorkspace) -> f64 {
     let mut speed = 0.0;
-    for i in 0..pw.points.len().saturating_sub(1) {
-        let (a, b) = (&pw.points[i], &pw.points[i + 1]);
-        let d = b.frozen_in_ground_m - a.frozen_in_ground_m;
-        let dv = entry_velocity(model, path, b, u, kin) - entry_velocity(model, path, a, u, kin);
-        let len = d.norm();
-        speed += if len < EPS { dv.norm() } else { (d / len).dot(&dv) };
+    if !pw.points.is_empty() {
+        // each point's velocity once (it ends one segment and starts the next)
+        let mut v_a = entry_velocity(model, path, pw, 0, u, kin);
+        for i in 1..pw.points.len() {
+            let v_b = entry_velocity(model, path, pw, i, u, kin);
+            let d = pw.points[i].frozen_in_ground_m - pw.points[i - 1].frozen_in_ground_m;
+            let dv = v_b - v_a;
+            let len = d.norm();
+            speed += if len < EPS { dv.norm() } else { (d / len).dot(&dv) };
+            v_a = v_b;
+        }
     }
     pw.speed_m_per_s = speed;
     speed
@@ -627,8 +845,8 @@ pub fn apply_path_tension(
     body_forces: &mut [BodyForce],
     mobility: &mut [f64],
 ) {
-    for i in 0..pw.points.len().saturating_sub(1) {
-        let (a, b) = (&pw.points[i], &pw.points[i + 1]);
+    for i in 1..pw.points.len() {
+        let (a, b) = (&pw.points[i - 1], &pw.points[i]);
         if a.body == b.body {
             continue;
         }
@@ -637,12 +855,12 @@ pub fn apply_path_tension(
         // Simbody's normalisation of a (near-)zero vector gives NaN
         let dir = if len < SIGNIFICANT_REAL { V3::repeat(f64::NAN) } else { d / len };
         let f = dir * tension_n;
-        for (e, force) in [(a, f), (b, -f)] {
+        for (k, e, force) in [(i - 1, a, f), (i, b, -f)] {
             let bi = e.body.index();
             if bi != BodyId::GROUND.index() && bi < body_forces.len() {
                 body_forces[bi].add_at_point(&force, &e.location_in_ground_m, &kin.X_GB[bi].p);
             }
-            if let Some(coords) = moving_coordinates(model, path, e) {
+            if let Some(coords) = moving_coordinates(model, path, pw, k) {
                 if let Some(cx) = coords[0] {
                     let dp_G = kin.X_GB[bi].R * e.dlocation_dq;
                     if let Some(m) = mobility.get_mut(cx.index()) {
