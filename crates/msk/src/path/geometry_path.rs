@@ -13,7 +13,7 @@
 //! this is reproduced here because it changes the numbers when several wraps interact.
 #![allow(non_snake_case)]
 
-use super::wrap::{WrapCode, WrapMethod, wrap_cylinder, wrap_ellipsoid, wrap_sphere};
+use super::wrap::{wrap_cylinder, wrap_ellipsoid, wrap_sphere, WrapCode, WrapMethod};
 use crate::ids::{BodyId, CoordinateId, PathId};
 use crate::model::{Model, PathPointKind, WrapObject, WrapShape};
 use crate::multibody::{BodyForce, Kinematics};
@@ -114,12 +114,13 @@ pub struct PathWorkspace {
     pt_in_wrap_stamp: Vec<[u64; 2]>,
     order: Vec<usize>,
     result: Vec<WrapCode>,
-    /// Per PathWrap, `seg_slots` remembered segments: ids for the lookup, then the slots.
-    seg_slots: usize,
-    seg_ids: Vec<u64>,
+    /// Remembered segments: per PathWrap and first entry (`w * n_entries + e1`), a bucket of
+    /// `SEGMENT_WAYS` slots: the second entry of each (`EMPTY_SEGMENT` if unused) and the slot.
+    n_entries: usize,
+    seg_e2: Vec<u32>,
     segs: Vec<SegmentSlot>,
-    /// Per PathWrap: the slot the next new segment replaces.
-    seg_next: Vec<usize>,
+    /// Per bucket: the slot the next new segment replaces.
+    seg_next: Vec<u8>,
     /// The [`WrapCache::stamp`] the segment memo was filled under.
     memo_stamp: u64,
 }
@@ -161,7 +162,9 @@ struct SegmentSlot {
     out: SegmentOut,
 }
 
-const EMPTY_SEGMENT: u64 = u64::MAX;
+const EMPTY_SEGMENT: u32 = u32::MAX;
+/// Slots per (PathWrap, first entry) bucket of the segment memo.
+const SEGMENT_WAYS: usize = 4;
 const EMPTY_SLOT: SegmentSlot = SegmentSlot { key: [0; 6], stamps: [NEVER; 3], out: EMPTY_OUT };
 
 /// Bitwise equality of two keys (without a memcmp call).
@@ -189,7 +192,6 @@ impl PathWorkspace {
             ent_body.extend([body, body]);
             ent_object.extend([ws.wrap.0, ws.wrap.0]);
         }
-        let seg_slots = 4 * ne.max(1);
         Self {
             length_m: 0.0,
             speed_m_per_s: 0.0,
@@ -213,10 +215,10 @@ impl PathWorkspace {
             pt_in_wrap_stamp: vec![[NEVER; 2]; w * n],
             order: Vec::with_capacity(w),
             result: vec![WrapCode::NoWrap; w],
-            seg_slots,
-            seg_ids: vec![EMPTY_SEGMENT; w * seg_slots],
-            segs: vec![EMPTY_SLOT; w * seg_slots],
-            seg_next: vec![0; w],
+            n_entries: ne,
+            seg_e2: vec![EMPTY_SEGMENT; w * ne * SEGMENT_WAYS],
+            segs: vec![EMPTY_SLOT; w * ne * SEGMENT_WAYS],
+            seg_next: vec![0; w * ne],
             memo_stamp: 0,
         }
     }
@@ -480,20 +482,20 @@ impl Eval<'_> {
             let p2 = self.location_in_wrap(pw, w, wo, X_GB, e2);
             return wrap_path_segment(wo, wi, &p1, &p2, single_wrap, ws.method, cache);
         }
-        let id = ((e1 as u64) << 32) | e2 as u64;
-        let base = w * pw.seg_slots;
-        let slots = base..base + pw.seg_slots;
+        let bucket = w * pw.n_entries + e1 as usize;
+        let base = bucket * SEGMENT_WAYS;
+        let slots = base..base + SEGMENT_WAYS;
         // both ends fixed path points: the inputs are those of the same poses
         let (i1, i2) = (e1 as usize, e2 as usize);
         let fixed = i1 < pw.n_points && i2 < pw.n_points && !pw.pt_moving[i1] && !pw.pt_moving[i2];
+        let stamps = if fixed {
+            [self.kin.pose_stamp(pw.ent_body[i1]), self.kin.pose_stamp(pw.ent_body[i2]), self.kin.pose_stamp(wo.body)]
+        } else {
+            [NEVER; 3]
+        };
         if fixed {
-            let stamps = [
-                self.kin.pose_stamp(pw.ent_body[i1]),
-                self.kin.pose_stamp(pw.ent_body[i2]),
-                self.kin.pose_stamp(wo.body),
-            ];
             for k in slots.clone() {
-                if pw.seg_ids[k] == id && pw.segs[k].stamps == stamps {
+                if pw.seg_e2[k] == e2 && pw.segs[k].stamps == stamps {
                     cache.hits += 1;
                     return pw.segs[k].out;
                 }
@@ -503,23 +505,18 @@ impl Eval<'_> {
         let p2 = self.location_in_wrap(pw, w, wo, X_GB, e2);
         let key =
             [p1[0].to_bits(), p1[1].to_bits(), p1[2].to_bits(), p2[0].to_bits(), p2[1].to_bits(), p2[2].to_bits()];
-        let stamps = if fixed {
-            [self.kin.pose_stamp(pw.ent_body[i1]), self.kin.pose_stamp(pw.ent_body[i2]), self.kin.pose_stamp(wo.body)]
-        } else {
-            [NEVER; 3]
-        };
         for k in slots {
-            if pw.seg_ids[k] == id && same_key(&pw.segs[k].key, &key) {
+            if pw.seg_e2[k] == e2 && same_key(&pw.segs[k].key, &key) {
                 pw.segs[k].stamps = stamps;
                 cache.hits += 1;
                 return pw.segs[k].out;
             }
         }
         let out = wrap_path_segment(wo, wi, &p1, &p2, single_wrap, ws.method, cache);
-        let k = base + pw.seg_next[w] % pw.seg_slots;
-        pw.seg_next[w] = (pw.seg_next[w] + 1) % pw.seg_slots;
-        pw.seg_ids[k] = id;
-        pw.segs[k] = SegmentSlot { key, stamps, out };
+        let way = pw.seg_next[bucket] as usize % SEGMENT_WAYS;
+        pw.seg_next[bucket] = ((way + 1) % SEGMENT_WAYS) as u8;
+        pw.seg_e2[base + way] = e2;
+        pw.segs[base + way] = SegmentSlot { key, stamps, out };
         out
     }
 
@@ -713,7 +710,7 @@ pub fn update_path_geometry(
     let n = pw.n_points;
     pw.ent_frozen[n..].iter_mut().for_each(|f| *f = false);
     if pw.memo_stamp != cache.stamp {
-        pw.seg_ids.iter_mut().for_each(|s| *s = EMPTY_SEGMENT);
+        pw.seg_e2.iter_mut().for_each(|s| *s = EMPTY_SEGMENT);
         pw.memo_stamp = cache.stamp;
     }
 

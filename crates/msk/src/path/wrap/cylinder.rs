@@ -3,10 +3,11 @@
 //! TBME 54:1940, doi:10.1109/TBME.2007.901024).
 
 use super::geometry::{
-    V3, cross, dist_sq, dist_sq_point_to_line, dot, dsign, intersect_line_seg_plane, intersect_lines,
-    normalize_or_zero, projection, unit,
+    cross, dist_sq, dot, dsign, intersect_line_seg_plane, intersect_lines, intersect_lines_second, normalize_or_zero,
+    projection, projection_along, unit, V3,
 };
 use super::{Quadrant, WrapCode, WrapResult};
+use std::cmp::Ordering;
 
 /// Tangency threshold of the spiral refinement: 0.1 degree in rad.
 const TANGENCY_THRESHOLD_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
@@ -17,8 +18,52 @@ const MAX_SPIRAL_RESTARTS: usize = 100;
 
 /// A point of the cylinder axis (OpenSim's `p0`).
 const P0: V3 = V3::new(0.0, 0.0, -1.0);
-/// Cylinder axis direction (OpenSim's `dn`).
+/// Cylinder axis direction (OpenSim's `dn`). A unit vector that normalising returns unchanged,
+/// so projections along it skip the normalisation ([`projection_along`]).
 const DN: V3 = V3::new(0.0, 0.0, 1.0);
+
+/// Closest point of the axis line to `pt` (`projection(pt, P0, DN)`).
+#[inline]
+fn axis_point(pt: &V3) -> V3 {
+    projection_along(pt, &P0, &DN).0
+}
+
+/// `acos(x).partial_cmp(&acos(y))` as the libm values compare, without evaluating acos when
+/// `x` and `y` are far enough apart for the order to be certain: |acos'| >= 1, so the exact
+/// values differ by at least |x - y| > 1e-14, far more than the libm error (< 1 ulp of π).
+#[inline]
+fn acos_cmp(x: f64, y: f64) -> Option<Ordering> {
+    if x.abs() <= 1.0 && y.abs() <= 1.0 && (x - y).abs() > 1e-14 {
+        return Some(if x > y { Ordering::Less } else { Ordering::Greater });
+    }
+    x.acos().partial_cmp(&y.acos())
+}
+
+/// `(acos(a) - acos(b)).abs() > threshold` as computed with libm, deciding from bounds where
+/// that is certain: by the mean value theorem |a - b| <= |acos a - acos b| <=
+/// |a - b| / sqrt(1 - m²), m = max(|a|, |b|); the margins (1e-13 absolute, 1e-9 relative) are
+/// far above the rounding of acos, the subtraction and the bound. Otherwise acos is evaluated.
+#[inline]
+fn acos_differ_more_than(a: f64, b: f64, threshold: f64) -> bool {
+    let m = a.abs().max(b.abs());
+    let d = (a - b).abs();
+    if m <= 1.0 {
+        if d * (1.0 - 1e-9) > threshold + 1e-13 {
+            return true;
+        }
+        let s = 1.0 - m * m;
+        if s >= 1e-6 && d * (1.0 + 1e-9) < (threshold - 1e-13) * s.sqrt() * (1.0 - 1e-9) {
+            return false;
+        }
+    }
+    (a.acos() - b.acos()).abs() > threshold
+}
+
+/// Squared distance of `pt` from the axis line (`dist_sq_point_to_line(pt, P0, DN)`).
+#[inline]
+fn dist_sq_to_axis(pt: &V3) -> f64 {
+    dist_sq(pt, &axis_point(pt))
+}
 
 /// Wraps the segment `p1_w`-`p2_w` (wrap frame, m) over a cylinder of radius `radius_m` and length
 /// `length_m` whose axis is the wrap frame's z axis, centred at the origin.
@@ -43,7 +88,7 @@ pub fn wrap_cylinder(
     let mut code = WrapCode::Wrapped;
 
     // abort if either point is inside the (infinite) cylinder
-    if dist_sq_point_to_line(&p1, &P0, &DN) < r_squared || dist_sq_point_to_line(&p2, &P0, &DN) < r_squared {
+    if dist_sq_to_axis(&p1) < r_squared || dist_sq_to_axis(&p2) < r_squared {
         return WrapResult::without_points(WrapCode::InsideRadius);
     }
 
@@ -68,8 +113,8 @@ pub fn wrap_cylinder(
     }
 
     // tangent point candidates
-    let (p11, _) = projection(&p1, &P0, &DN);
-    let (p22, _) = projection(&p2, &P0, &DN);
+    let p11 = axis_point(&p1);
+    let p22 = axis_point(&p2);
     let (r1a, r1b, p11_dist) = tangent_candidates(&p1, &p11, radius, r_squared);
     let (r2a, r2b, p22_dist) = tangent_candidates(&p2, &p22, radius, r_squared);
 
@@ -89,13 +134,19 @@ pub fn wrap_cylinder(
         let r1bm = unit(&(r1b - p11));
         let r2am = unit(&(r2a - p22));
         let r2bm = unit(&(r2b - p22));
-        let alpha = dot(&r1am, &r2bm).acos();
-        let beta = dot(&r1bm, &r2am).acos();
+        // alpha = acos(r1am·r2bm), beta = acos(r1bm·r2am), only compared
+        let alpha_vs_beta = acos_cmp(dot(&r1am, &r2bm), dot(&r1bm, &r2am));
+        let alpha_le_beta = matches!(alpha_vs_beta, Some(Ordering::Less | Ordering::Equal));
+        let alpha_gt_beta = alpha_vs_beta == Some(Ordering::Greater);
         let on_side = |v: &V3| dsign(v[k]) == s;
-        let pick_b_a = (r1b, r2a, alpha <= beta);
-        let pick_a_b = (r1a, r2b, alpha > beta);
+        let pick_b_a = (r1b, r2a, alpha_le_beta);
+        let pick_a_b = (r1a, r2b, alpha_gt_beta);
         let choice = if on_side(&r1a) && on_side(&r1b) {
-            if on_side(&r2a) { pick_b_a } else { pick_a_b }
+            if on_side(&r2a) {
+                pick_b_a
+            } else {
+                pick_a_b
+            }
         } else if on_side(&r1a) {
             pick_a_b
         } else if on_side(&r1b) || on_side(&r2a) {
@@ -103,7 +154,7 @@ pub fn wrap_cylinder(
             pick_b_a
         } else if on_side(&r2b) {
             pick_a_b
-        } else if alpha > beta {
+        } else if alpha_gt_beta {
             (r1a, r2b, true)
         } else {
             (r1b, r2a, true)
@@ -141,7 +192,7 @@ pub fn wrap_cylinder(
     {
         let t = p11_dist / (p11_dist + p22_dist);
         let mpt = p1 + (p2 - p1) * t;
-        let (axispt, _) = projection(&mpt, &P0, &DN);
+        let axispt = axis_point(&mpt);
         let l1 = unit(&(p1 - axispt));
         let l2 = unit(&(p2 - axispt));
         let plane_normal = unit(&cross(&l1, &l2));
@@ -152,7 +203,11 @@ pub fn wrap_cylinder(
         let dist1 = dist_sq(&mpt, &apex1);
         let dist2 = dist_sq(&mpt, &apex2);
         let apex = if far_side_wrap {
-            if dist1 < dist2 { apex2 } else { apex1 }
+            if dist1 < dist2 {
+                apex2
+            } else {
+                apex1
+            }
         } else if dist1 < dist2 {
             apex1
         } else {
@@ -215,8 +270,8 @@ fn spiral_path(p1: &V3, p2: &V3, r1: &mut V3, r2: &mut V3, radius: f64, long_wra
     let sense = if long_wrap { -1.0 } else { 1.0 };
     let mut restarts = 0;
     loop {
-        let (c1, _) = projection(r1, &P0, &DN);
-        let (c2, _) = projection(r2, &P0, &DN);
+        let c1 = axis_point(r1);
+        let c2 = axis_point(r2);
         let u = *r1 - c1;
         let v = *r2 - c2;
         let mut theta = dot(&cross(&u, &v), &DN).atan2(dot(&u, &v));
@@ -254,14 +309,13 @@ fn spiral_path(p1: &V3, p2: &V3, r1: &mut V3, r2: &mut V3, radius: f64, long_wra
 fn adjust_tangent_point(p: &V3, r: &mut V3, w: &V3) -> bool {
     let pr = unit(&(*r - p));
     let rw = unit(&(w - *r));
-    let alpha = dot(&pr, &DN).acos();
-    let omega = dot(&rw, &DN).acos();
-    if (alpha - omega).abs() > TANGENCY_THRESHOLD_RAD {
-        let (pa, _) = projection(p, r, &DN);
-        let (wa, _) = projection(w, r, &DN);
+    // alpha = acos(pr·dn), omega = acos(rw·dn)
+    if acos_differ_more_than(dot(&pr, &DN), dot(&rw, &DN), TANGENCY_THRESHOLD_RAD) {
+        let (pa, _) = projection_along(p, r, &DN);
+        let (wa, _) = projection_along(w, r, &DN);
         // OpenSim leaves the intersection undefined for parallel lines; keep r there
-        if let Some(li) = intersect_lines(p, w, &pa, &wa) {
-            *r += (li.p_int2 - *r) * 1.5;
+        if let Some(p_int2) = intersect_lines_second(p, w, &pa, &wa) {
+            *r += (p_int2 - *r) * 1.5;
         }
         true
     } else {

@@ -47,7 +47,11 @@ pub(crate) fn in_unit_open(l: f64) -> bool {
 #[inline]
 pub(crate) fn normalize_or_zero(v: &V3) -> (V3, f64) {
     let mag = norm(v);
-    if mag < EPS { (V3::zeros(), mag) } else { (V3::new(v[0] / mag, v[1] / mag, v[2] / mag), mag) }
+    if mag < EPS {
+        (V3::zeros(), mag)
+    } else {
+        (V3::new(v[0] / mag, v[1] / mag, v[2] / mag), mag)
+    }
 }
 
 /// Unit vector or zero (see [`normalize_or_zero`]).
@@ -59,7 +63,11 @@ pub(crate) fn unit(v: &V3) -> V3 {
 /// OpenSim's DSIGN: 1 for v >= 0, else -1 (so NaN gives -1).
 #[inline]
 pub(crate) fn dsign(v: f64) -> f64 {
-    if v >= 0.0 { 1.0 } else { -1.0 }
+    if v >= 0.0 {
+        1.0
+    } else {
+        -1.0
+    }
 }
 
 /// EQUAL_WITHIN_ERROR(a, b): |a - b| <= 2e-13.
@@ -78,11 +86,13 @@ pub(crate) fn projection(pt: &V3, line_pt: &V3, dir: &V3) -> (V3, f64) {
     (line_pt + v2 * t, t)
 }
 
-/// WrapMath::CalcDistanceSquaredPointToLine.
+/// [`projection`] onto a line whose direction `dir` is already a unit vector that normalising
+/// returns unchanged (e.g. a coordinate axis): the same operations without normalising it.
 #[inline]
-pub(crate) fn dist_sq_point_to_line(pt: &V3, line_pt: &V3, dir: &V3) -> f64 {
-    let (c, _) = projection(pt, line_pt, dir);
-    dist_sq(pt, &c)
+pub(crate) fn projection_along(pt: &V3, line_pt: &V3, dir: &V3) -> (V3, f64) {
+    let v1 = pt - line_pt;
+    let t = dot(&v1, dir);
+    (line_pt + dir * t, t)
 }
 
 /// Result of [`intersect_lines`].
@@ -122,6 +132,21 @@ pub(crate) fn intersect_lines(p1: &V3, p2: &V3, p3: &V3, p4: &V3) -> Option<Line
     let s = det3(&d31, &vec2, &c) / denom;
     let p_int1 = p1 + vec1 * s;
     Some(LineIntersection { p_int1, s: s / mag1, p_int2, t: t / mag2 })
+}
+
+/// The point `p_int2` of [`intersect_lines`] alone (the same operations), `None` for
+/// parallel lines.
+pub(crate) fn intersect_lines_second(p1: &V3, p2: &V3, p3: &V3, p4: &V3) -> Option<V3> {
+    let (vec1, _) = normalize_or_zero(&(p2 - p1));
+    let (vec2, _) = normalize_or_zero(&(p4 - p3));
+    let c = cross(&vec1, &vec2);
+    let denom = dot(&c, &c);
+    if equal_within_error(denom, 0.0) {
+        return None;
+    }
+    let d31 = p3 - p1;
+    let t = det3(&d31, &vec1, &c) / denom;
+    Some(p3 + vec2 * t)
 }
 
 /// WrapMath::IntersectLineSegPlane: intersection of segment a-b with the plane n·x + d = 0.
