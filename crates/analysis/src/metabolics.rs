@@ -80,6 +80,52 @@ pub enum MetabolicTerm {
 }
 
 impl UmbergerSettings {
+    /// Sets one option by its OpenSim property name (`aerobic_factor`, `basal_coefficient`,
+    /// `basal_exponent`, `muscle_effort_scaling_factor`, and the booleans
+    /// `activation_maintenance_rate_on`, `shortening_rate_on`, `basal_rate_on`,
+    /// `mechanical_work_rate_on`, `enforce_minimum_heat_rate_per_muscle`,
+    /// `use_Bhargava_recruitment_model`, `include_negative_mechanical_work`,
+    /// `forbid_negative_total_power`). The error says what is allowed.
+    pub fn set(&mut self, key: &str, value: &str) -> Result<(), String> {
+        let flag = |v: &str| match v {
+            "true" => Ok(true),
+            "false" => Ok(false),
+            _ => Err(format!("metabolics option `{key}`: expected true or false, found `{v}`")),
+        };
+        let number = |v: &str| -> Result<f64, String> {
+            v.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite() && *x >= 0.0)
+                .ok_or_else(|| format!("metabolics option `{key}`: expected a finite number >= 0, found `{v}`"))
+        };
+        match key {
+            "activation_maintenance_rate_on" => self.activation_maintenance_rate_on = flag(value)?,
+            "shortening_rate_on" => self.shortening_rate_on = flag(value)?,
+            "basal_rate_on" => self.basal_rate_on = flag(value)?,
+            "mechanical_work_rate_on" => self.mechanical_work_rate_on = flag(value)?,
+            "enforce_minimum_heat_rate_per_muscle" => self.enforce_minimum_heat_rate_per_muscle = flag(value)?,
+            "use_Bhargava_recruitment_model" | "use_bhargava_recruitment_model" => {
+                self.use_bhargava_recruitment_model = flag(value)?
+            }
+            "include_negative_mechanical_work" => self.include_negative_mechanical_work = flag(value)?,
+            "forbid_negative_total_power" => self.forbid_negative_total_power = flag(value)?,
+            "aerobic_factor" => self.aerobic_factor = number(value)?,
+            "basal_coefficient" => self.basal_coefficient = number(value)?,
+            "basal_exponent" => self.basal_exponent = number(value)?,
+            "muscle_effort_scaling_factor" => self.muscle_effort_scaling_factor = number(value)?,
+            _ => {
+                return Err(format!(
+                    "unknown metabolics option `{key}` (options: activation_maintenance_rate_on, shortening_rate_on, \
+                     basal_rate_on, mechanical_work_rate_on, enforce_minimum_heat_rate_per_muscle, \
+                     use_Bhargava_recruitment_model, include_negative_mechanical_work, forbid_negative_total_power, \
+                     aerobic_factor, basal_coefficient, basal_exponent, muscle_effort_scaling_factor, and per muscle \
+                     specific_tension, density, ratio_slow_twitch_fibers, provided_muscle_mass)"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// These settings with only `term` on and both clamps (forbid negative total power,
     /// minimum heat rate) off, every other property kept: how the reference's component
     /// columns were made.
@@ -122,6 +168,29 @@ impl Default for UmbergerMuscleParams {
 }
 
 impl UmbergerMuscleParams {
+    /// Sets one per-muscle property by its OpenSim name: `specific_tension` (Pa), `density`
+    /// (kg/m³), `ratio_slow_twitch_fibers` (0..1), `provided_muscle_mass` (kg; also turns on
+    /// `use_provided_muscle_mass`). The error says what is allowed.
+    pub fn set(&mut self, key: &str, value: &str) -> Result<(), String> {
+        let v: f64 = value.parse::<f64>().ok().filter(|x| x.is_finite() && *x > 0.0).ok_or_else(|| {
+            format!("muscle metabolics option `{key}`: expected a finite number > 0, found `{value}`")
+        })?;
+        match key {
+            "specific_tension" => self.specific_tension_pa = v,
+            "density" => self.density_kg_per_m3 = v,
+            "ratio_slow_twitch_fibers" if v <= 1.0 => self.ratio_slow_twitch_fibers = v,
+            "ratio_slow_twitch_fibers" => return Err(format!("`ratio_slow_twitch_fibers`: expected 0..1, found {v}")),
+            "provided_muscle_mass" => self.provided_muscle_mass_kg = Some(v),
+            _ => {
+                return Err(format!(
+                    "unknown muscle metabolics option `{key}` (options: specific_tension, density, \
+                     ratio_slow_twitch_fibers, provided_muscle_mass)"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Muscle mass m, kg: the provided mass if any, else `(F_iso/σ)·ρ·l_opt`.
     pub fn muscle_mass_kg(&self, max_isometric_force_n: f64, optimal_fiber_length_m: f64) -> f64 {
         match self.provided_muscle_mass_kg {

@@ -40,6 +40,12 @@ pub struct AnalyzeCmd {
     /// `_mechanical_work_rate`, each term alone with the clamps off, and their `_total`/`_basal`).
     #[arg(long)]
     metabolics: bool,
+    /// A metabolics setting, by its OpenSim property name: `KEY=VALUE` for the probe
+    /// (e.g. `aerobic_factor=1.5`, `use_Bhargava_recruitment_model=false`) or
+    /// `MUSCLE.KEY=VALUE` / `all.KEY=VALUE` per muscle (`specific_tension`, `density`,
+    /// `ratio_slow_twitch_fibers`, `provided_muscle_mass`). Defaults: OpenSim 4.6's.
+    #[arg(long = "metabolics-option", value_name = "KEY=VALUE")]
+    metabolics_option: Vec<String>,
     /// Joint reaction loads on each joint's child body at the child joint frame origin:
     /// `<joint>_reaction_{force,moment,point}_{x,y,z}_in_{ground,child}` (N, N m, m).
     #[arg(long = "joint-reaction")]
@@ -254,13 +260,13 @@ pub fn run(cmd: AnalyzeCmd) -> CliResult<()> {
         }
     }
 
-    let settings = UmbergerSettings::default();
-    let params = UmbergerMuscleParams::default();
+    let (settings, muscle_params) = metabolics_settings(&model, &cmd.metabolics_option)?;
     let basal = basal_rate_w(&settings, model.total_mass_kg());
     let masses: Vec<f64> = model
         .muscles
         .iter()
-        .map(|m| {
+        .zip(&muscle_params)
+        .map(|(m, params)| {
             let p = m.model.params();
             params.muscle_mass_kg(p.max_isometric_force_n, p.optimal_fiber_length_m)
         })
@@ -299,8 +305,8 @@ pub fn run(cmd: AnalyzeCmd) -> CliResult<()> {
                     active_force_length_multiplier: s.active_force_length_multiplier,
                     max_contraction_velocity: p.max_contraction_velocity,
                 };
-                let rates = muscle_rates(&settings, &params, masses[m], &inputs);
-                let raw = raw_components(&settings, &params, masses[m], &inputs);
+                let rates = muscle_rates(&settings, &muscle_params[m], masses[m], &inputs);
+                let raw = raw_components(&settings, &muscle_params[m], masses[m], &inputs);
                 per_muscle[m] =
                     [rates.total_w, raw.activation_maintenance_w, raw.shortening_w, 0.0, raw.mechanical_work_w];
                 total += rates.total_w;
@@ -350,4 +356,35 @@ pub fn run(cmd: AnalyzeCmd) -> CliResult<()> {
         rows.push(row);
     }
     write_table(&out, "exoloop_analyze", &labels, &rows)
+}
+
+/// The probe settings and per-muscle parameters from `--metabolics-option` (OpenSim 4.6's
+/// defaults otherwise).
+fn metabolics_settings(model: &Model, options: &[String]) -> CliResult<(UmbergerSettings, Vec<UmbergerMuscleParams>)> {
+    let mut settings = UmbergerSettings::default();
+    let mut params = vec![UmbergerMuscleParams::default(); model.n_muscles()];
+    for opt in options {
+        let (key, value) = opt
+            .split_once('=')
+            .ok_or_else(|| CliError::Input(format!("--metabolics-option {opt}: expected KEY=VALUE")))?;
+        let err = |e: String| CliError::Input(format!("--metabolics-option {opt}: {e}"));
+        match key.split_once('.') {
+            Some(("all", k)) => {
+                for p in &mut params {
+                    p.set(k, value).map_err(err)?;
+                }
+            }
+            Some((muscle, k)) => {
+                let m = model.names.muscle(muscle).ok_or_else(|| {
+                    CliError::Input(format!(
+                        "--metabolics-option {opt}: the model has no muscle `{muscle}` (it has: {})",
+                        model.names.muscles.join(", ")
+                    ))
+                })?;
+                params[m.index()].set(k, value).map_err(err)?;
+            }
+            None => settings.set(key, value).map_err(err)?,
+        }
+    }
+    Ok((settings, params))
 }
