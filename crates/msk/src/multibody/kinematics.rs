@@ -65,6 +65,12 @@ struct PositionMemo {
     /// Per body: a stamp that changes whenever its pose is recomputed, unique across all
     /// `Kinematics` (0 for ground, whose pose is always the identity).
     pose_stamp: Vec<u64>,
+    /// Per body: a stamp that changes whenever its velocity and bias acceleration are
+    /// recomputed (0 for ground: always zero).
+    vel_stamp: Vec<u64>,
+    /// Per joint, for the velocity stage: the child's pose stamp, the parent's velocity stamp
+    /// and the axis speeds (bits) of the last computation (`valid` once computed).
+    vel_inputs: Vec<Option<(u64, u64, [u64; 6])>>,
 }
 
 /// Source of pose stamps.
@@ -114,6 +120,8 @@ impl Kinematics {
                 X_MB: vec![Transform::IDENTITY; nj],
                 body_changed: vec![true; nb],
                 pose_stamp: (0..nb).map(|b| if b == 0 { 0 } else { new_pose_stamp() }).collect(),
+                vel_stamp: (0..nb).map(|b| if b == 0 { 0 } else { new_pose_stamp() }).collect(),
+                vel_inputs: vec![None; nj],
             },
         }
     }
@@ -143,6 +151,14 @@ impl Kinematics {
     #[inline]
     pub(crate) fn pose_stamp(&self, b: BodyId) -> u64 {
         self.memo.pose_stamp.get(b.index()).copied().unwrap_or(u64::MAX)
+    }
+
+    /// A stamp of body `b`'s velocity stage (angular and origin velocity, bias accelerations):
+    /// equal stamps mean the same values, bit for bit, as long as they are only set by
+    /// [`update_velocities`].
+    #[inline]
+    pub(crate) fn vel_stamp(&self, b: BodyId) -> u64 {
+        self.memo.vel_stamp.get(b.index()).copied().unwrap_or(u64::MAX)
     }
 
     /// Velocity in ground of a point at `p_G` (ground coordinates) fixed on body `b`, m/s.
@@ -256,12 +272,31 @@ pub fn update_positions(model: &Model, q: &[f64], kin: &mut Kinematics) {
 
 /// Velocity stage: body angular and origin velocities, and the velocity-product (bias)
 /// accelerations, from `u` (requires [`update_positions`] at the same q).
+///
+/// A joint whose inputs (its child's pose, its parent's velocity stage and its axis speeds) are
+/// bitwise those of its previous computation is skipped: its outputs would be the same bits.
 pub fn update_velocities(model: &Model, u: &[f64], kin: &mut Kinematics) {
     kin.w_GB[0] = Vector3::zeros();
     kin.v_GBo[0] = Vector3::zeros();
     kin.alpha_bias[0] = Vector3::zeros();
     kin.a_Bo_bias[0] = Vector3::zeros();
     for (j, joint) in model.joints.iter().enumerate() {
+        let mut u_bits = [0u64; 6];
+        for k in 0..6 {
+            if let Some(c) = joint.axes[k].coordinate {
+                u_bits[k] = u[c.index()].to_bits();
+            }
+        }
+        let inputs = (
+            kin.memo.pose_stamp[joint.child_body.index()],
+            kin.memo.vel_stamp[joint.parent_body.index()],
+            u_bits,
+        );
+        if kin.memo.vel_inputs[j] == Some(inputs) {
+            continue;
+        }
+        kin.memo.vel_inputs[j] = Some(inputs);
+        kin.memo.vel_stamp[joint.child_body.index()] = new_pose_stamp();
         let (d1, d2) = (kin.s_d1[j], kin.s_d2[j]);
         // rates of the six axis values
         let mut sdot = [0.0; 6];

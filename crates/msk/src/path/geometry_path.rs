@@ -123,6 +123,20 @@ pub struct PathWorkspace {
     seg_next: Vec<u8>,
     /// The [`WrapCache::stamp`] the segment memo was filled under.
     memo_stamp: u64,
+    /// Per point: its ground location was recomputed in this evaluation.
+    pt_recomputed: Vec<bool>,
+    /// The entries of `points` and, per position, a stamp that changes whenever that
+    /// `PathEntry` changes (from `next_stamp`).
+    pub_seq: Vec<Entry>,
+    pub_stamp: Vec<u64>,
+    next_stamp: u64,
+    /// Lengthening-speed memo per final-path position: the inputs of a point's velocity (entry
+    /// stamp, body pose and velocity stamps) and the velocity, and those of the segment ending
+    /// there and its term.
+    vel_key: Vec<[u64; 3]>,
+    vel_val: Vec<V3>,
+    spd_key: Vec<[u64; 6]>,
+    spd_term: Vec<f64>,
 }
 
 /// An element of the path being built: `i` for path point `i`, `n_points + 2 w + end` for end
@@ -220,7 +234,21 @@ impl PathWorkspace {
             segs: vec![EMPTY_SLOT; w * ne * SEGMENT_WAYS],
             seg_next: vec![0; w * ne],
             memo_stamp: 0,
+            pt_recomputed: vec![true; n],
+            pub_seq: Vec::with_capacity(ne),
+            pub_stamp: vec![NEVER; ne],
+            next_stamp: 1,
+            vel_key: vec![[NEVER; 3]; ne],
+            vel_val: vec![z; ne],
+            spd_key: vec![[NEVER; 6]; ne],
+            spd_term: vec![0.0; ne],
         }
+    }
+
+    /// The stamp of entry `j` of `points`: it changes whenever that entry changes.
+    #[inline]
+    pub(crate) fn entry_stamp(&self, j: usize) -> u64 {
+        self.pub_stamp.get(j).copied().unwrap_or(NEVER)
     }
 
     /// Entry of end `end` of PathWrap `w`.
@@ -377,7 +405,7 @@ struct Eval<'a> {
 
 impl Eval<'_> {
     /// Frozen ground location G of an entry (freezes a wrap point on its first read).
-    #[inline]
+    #[inline(always)]
     fn g(&self, pw: &mut PathWorkspace, e: Entry) -> V3 {
         let e = e as usize;
         if !pw.ent_frozen[e] {
@@ -689,6 +717,7 @@ pub fn update_path_geometry(
                 pw.pt_moving[i] = true;
                 pw.pt_dloc[i] = dloc;
                 pw.pt_stamp[i] = NEVER;
+                pw.pt_recomputed[i] = true;
                 pw.ent_loc[i] = loc;
                 pw.ent_g[i] = kin.X_GB[pt.body.index()].apply(&loc);
                 None
@@ -697,6 +726,7 @@ pub fn update_path_geometry(
         if let Some(active) = fixed_active {
             pw.pt_active[i] = active;
             let stamp = kin.pose_stamp(pt.body);
+            pw.pt_recomputed[i] = pw.pt_stamp[i] != stamp;
             if pw.pt_stamp[i] != stamp {
                 pw.pt_moving[i] = false;
                 pw.ent_loc[i] = pt.location_in_body_m;
@@ -727,13 +757,19 @@ pub fn update_path_geometry(
         None => ev.length(pw),
     };
 
-    // publish the final path
+    // publish the final path (entries that did not change are kept with their stamps)
     pw.wrap_in_path.iter_mut().for_each(|b| *b = false);
-    pw.points.clear();
-    for j in 0..pw.seq.len() {
+    let old_len = pw.points.len().min(pw.pub_seq.len());
+    let len = pw.seq.len();
+    for j in 0..len {
         let e = pw.seq[j];
-        let frozen = ev.g(pw, e);
         let i = e as usize;
+        let same_slot = j < old_len && pw.pub_seq[j] == e;
+        if same_slot && i < n && !pw.pt_recomputed[i] && !pw.pt_moving[i] {
+            // a fixed point whose pose did not change: the same entry
+            continue;
+        }
+        let frozen = ev.g(pw, e);
         let body = pw.ent_body[i];
         let loc = pw.ent_loc[i];
         let entry = if i < n {
@@ -758,8 +794,33 @@ pub fn update_path_geometry(
                 dlocation_dq: V3::zeros(),
             }
         };
-        pw.points.push(entry);
+        if j < pw.points.len() {
+            if !(same_slot && same_entry_bits(&pw.points[j], &entry)) {
+                pw.points[j] = entry;
+                pw.pub_stamp[j] = pw.next_stamp;
+                pw.next_stamp += 1;
+            }
+        } else {
+            pw.points.push(entry);
+            pw.pub_stamp[j] = pw.next_stamp;
+            pw.next_stamp += 1;
+        }
     }
+    pw.points.truncate(len);
+    pw.pub_seq.clear();
+    pw.pub_seq.extend_from_slice(&pw.seq);
+}
+
+/// Bitwise equality of two path entries.
+#[inline]
+fn same_entry_bits(a: &PathEntry, b: &PathEntry) -> bool {
+    let bits = |v: &V3| [v[0].to_bits(), v[1].to_bits(), v[2].to_bits()];
+    a.source == b.source
+        && a.body == b.body
+        && same_key(&bits(&a.location_in_body_m), &bits(&b.location_in_body_m))
+        && same_key(&bits(&a.location_in_ground_m), &bits(&b.location_in_ground_m))
+        && same_key(&bits(&a.frozen_in_ground_m), &bits(&b.frozen_in_ground_m))
+        && same_key(&bits(&a.dlocation_dq), &bits(&b.dlocation_dq))
 }
 
 /// The unclamped and the range-clamped coordinate value driving a MovingPathPoint component
@@ -808,22 +869,61 @@ fn entry_velocity(model: &Model, path: PathId, pw: &PathWorkspace, i: usize, u: 
     v
 }
 
+/// Velocity of entry `j` of the final path, remembered while its inputs are unchanged.
+#[inline]
+fn cached_velocity(model: &Model, path: PathId, pw: &mut PathWorkspace, j: usize, u: &[f64], kin: &Kinematics) -> V3 {
+    let body = pw.points[j].body;
+    let moving = matches!(pw.points[j].source, PathEntrySource::Point(k) if pw.pt_moving.get(k).copied().unwrap_or(false));
+    if moving || j >= pw.vel_key.len() {
+        return entry_velocity(model, path, pw, j, u, kin);
+    }
+    let key = [pw.entry_stamp(j), kin.pose_stamp(body), kin.vel_stamp(body)];
+    if pw.vel_key[j] != key {
+        pw.vel_val[j] = entry_velocity(model, path, pw, j, u, kin);
+        pw.vel_key[j] = key;
+    }
+    pw.vel_val[j]
+}
+
 /// Lengthening speed (spec §2): `Σ ŝ_i·(v_{i+1} - v_i)` with `ŝ_i` from the frozen ground
 /// locations, after [`update_path_geometry`] and the velocity stage of `kin`. Also stored in
-/// `pw.speed_m_per_s`.
+/// `pw.speed_m_per_s`. A segment whose points and bodies' motion are bitwise unchanged reuses
+/// its term (the sum is formed in the same order).
 pub fn update_path_speed(model: &Model, path: PathId, u: &[f64], kin: &Kinematics, pw: &mut PathWorkspace) -> f64 {
     let mut speed = 0.0;
-    if !pw.points.is_empty() {
-        // each point's velocity once (it ends one segment and starts the next)
-        let mut v_a = entry_velocity(model, path, pw, 0, u, kin);
-        for i in 1..pw.points.len() {
-            let v_b = entry_velocity(model, path, pw, i, u, kin);
-            let d = pw.points[i].frozen_in_ground_m - pw.points[i - 1].frozen_in_ground_m;
-            let dv = v_b - v_a;
-            let len = d.norm();
-            speed += if len < EPS { dv.norm() } else { (d / len).dot(&dv) };
-            v_a = v_b;
+    let n = pw.points.len();
+    for i in 1..n {
+        let (a, b) = (&pw.points[i - 1], &pw.points[i]);
+        let moving = |e: &PathEntry| {
+            matches!(e.source, PathEntrySource::Point(k) if pw.pt_moving.get(k).copied().unwrap_or(false))
+        };
+        let key = if moving(a) || moving(b) || i >= pw.spd_key.len() {
+            [NEVER; 6]
+        } else {
+            [
+                pw.entry_stamp(i - 1),
+                pw.entry_stamp(i),
+                kin.pose_stamp(a.body),
+                kin.pose_stamp(b.body),
+                kin.vel_stamp(a.body),
+                kin.vel_stamp(b.body),
+            ]
+        };
+        if key[0] != NEVER && pw.spd_key[i] == key {
+            speed += pw.spd_term[i];
+            continue;
         }
+        let d = pw.points[i].frozen_in_ground_m - pw.points[i - 1].frozen_in_ground_m;
+        let v_a = cached_velocity(model, path, pw, i - 1, u, kin);
+        let v_b = cached_velocity(model, path, pw, i, u, kin);
+        let dv = v_b - v_a;
+        let len = d.norm();
+        let term = if len < EPS { dv.norm() } else { (d / len).dot(&dv) };
+        if key[0] != NEVER {
+            pw.spd_key[i] = key;
+            pw.spd_term[i] = term;
+        }
+        speed += term;
     }
     pw.speed_m_per_s = speed;
     speed
