@@ -66,7 +66,7 @@ struct PositionMemo {
     /// `Kinematics` (0 for ground, whose pose is always the identity).
     pose_stamp: Vec<u64>,
     /// Per body: a stamp that changes whenever its velocity and bias acceleration are
-    /// recomputed (0 for ground: always zero).
+    /// recomputed and whenever its pose is (0 for ground: always at rest).
     vel_stamp: Vec<u64>,
     /// Per joint, for the velocity stage: the child's pose stamp, the parent's velocity stamp
     /// and the axis speeds (bits) of the last computation (`valid` once computed).
@@ -153,9 +153,9 @@ impl Kinematics {
         self.memo.pose_stamp.get(b.index()).copied().unwrap_or(u64::MAX)
     }
 
-    /// A stamp of body `b`'s velocity stage (angular and origin velocity, bias accelerations):
+    /// A stamp of body `b`'s motion (pose, angular and origin velocity, bias accelerations):
     /// equal stamps mean the same values, bit for bit, as long as they are only set by
-    /// [`update_velocities`].
+    /// [`update_positions`] and [`update_velocities`].
     #[inline]
     pub(crate) fn vel_stamp(&self, b: BodyId) -> u64 {
         self.memo.vel_stamp.get(b.index()).copied().unwrap_or(u64::MAX)
@@ -198,6 +198,8 @@ pub fn update_positions(model: &Model, q: &[f64], kin: &mut Kinematics) {
         }
         kin.memo.body_changed[child] = true;
         kin.memo.pose_stamp[child] = new_pose_stamp();
+        // the velocity stage of a moved body is stale: its stamp changes too
+        kin.memo.vel_stamp[child] = new_pose_stamp();
         if !same_q {
             // axis values and derivatives (unchanged arguments keep their values)
             let mut s = kin.memo.s[j];

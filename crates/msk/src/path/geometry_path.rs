@@ -130,12 +130,13 @@ pub struct PathWorkspace {
     pub_seq: Vec<Entry>,
     pub_stamp: Vec<u64>,
     next_stamp: u64,
-    /// Lengthening-speed memo per final-path position: the inputs of a point's velocity (entry
-    /// stamp, body pose and velocity stamps) and the velocity, and those of the segment ending
-    /// there and its term.
-    vel_key: Vec<[u64; 3]>,
+    /// Lengthening-speed memo per final-path position, from the last speed evaluation: the
+    /// entry's inputs (entry stamp, body motion stamp; `NEVER` for moving points), its
+    /// velocity if computed, and the term of the segment ending there.
+    spd_entry: Vec<[u64; 2]>,
+    spd_same: Vec<bool>,
     vel_val: Vec<V3>,
-    spd_key: Vec<[u64; 6]>,
+    vel_ok: Vec<bool>,
     spd_term: Vec<f64>,
 }
 
@@ -238,9 +239,10 @@ impl PathWorkspace {
             pub_seq: Vec::with_capacity(ne),
             pub_stamp: vec![NEVER; ne],
             next_stamp: 1,
-            vel_key: vec![[NEVER; 3]; ne],
+            spd_entry: vec![[NEVER; 2]; ne],
+            spd_same: vec![false; ne],
             vel_val: vec![z; ne],
-            spd_key: vec![[NEVER; 6]; ne],
+            vel_ok: vec![false; ne],
             spd_term: vec![0.0; ne],
         }
     }
@@ -872,57 +874,45 @@ fn entry_velocity(model: &Model, path: PathId, pw: &PathWorkspace, i: usize, u: 
 /// Velocity of entry `j` of the final path, remembered while its inputs are unchanged.
 #[inline]
 fn cached_velocity(model: &Model, path: PathId, pw: &mut PathWorkspace, j: usize, u: &[f64], kin: &Kinematics) -> V3 {
-    let body = pw.points[j].body;
-    let moving = matches!(pw.points[j].source, PathEntrySource::Point(k) if pw.pt_moving.get(k).copied().unwrap_or(false));
-    if moving || j >= pw.vel_key.len() {
-        return entry_velocity(model, path, pw, j, u, kin);
-    }
-    let key = [pw.entry_stamp(j), kin.pose_stamp(body), kin.vel_stamp(body)];
-    if pw.vel_key[j] != key {
+    if !pw.vel_ok[j] {
         pw.vel_val[j] = entry_velocity(model, path, pw, j, u, kin);
-        pw.vel_key[j] = key;
+        // a moving point's velocity depends on u directly: never reused
+        pw.vel_ok[j] = pw.spd_entry[j][0] != NEVER;
     }
     pw.vel_val[j]
 }
 
 /// Lengthening speed (spec §2): `Σ ŝ_i·(v_{i+1} - v_i)` with `ŝ_i` from the frozen ground
 /// locations, after [`update_path_geometry`] and the velocity stage of `kin`. Also stored in
-/// `pw.speed_m_per_s`. A segment whose points and bodies' motion are bitwise unchanged reuses
-/// its term (the sum is formed in the same order).
+/// `pw.speed_m_per_s`. A segment whose two entries and their bodies' motion are bitwise those
+/// of the previous evaluation reuses its term (the sum is formed in the same order).
 pub fn update_path_speed(model: &Model, path: PathId, u: &[f64], kin: &Kinematics, pw: &mut PathWorkspace) -> f64 {
+    let n = pw.points.len().min(pw.spd_entry.len());
+    for j in 0..n {
+        let e = &pw.points[j];
+        let moving = matches!(e.source, PathEntrySource::Point(k) if pw.pt_moving[k]);
+        let key = if moving { [NEVER; 2] } else { [pw.pub_stamp[j], kin.vel_stamp(e.body)] };
+        let same = key[0] != NEVER && pw.spd_entry[j] == key;
+        pw.spd_same[j] = same;
+        pw.spd_entry[j] = key;
+        if !same {
+            pw.vel_ok[j] = false;
+        }
+    }
     let mut speed = 0.0;
-    let n = pw.points.len();
     for i in 1..n {
-        let (a, b) = (&pw.points[i - 1], &pw.points[i]);
-        let moving = |e: &PathEntry| {
-            matches!(e.source, PathEntrySource::Point(k) if pw.pt_moving.get(k).copied().unwrap_or(false))
-        };
-        let key = if moving(a) || moving(b) || i >= pw.spd_key.len() {
-            [NEVER; 6]
+        let term = if pw.spd_same[i - 1] && pw.spd_same[i] {
+            pw.spd_term[i]
         } else {
-            [
-                pw.entry_stamp(i - 1),
-                pw.entry_stamp(i),
-                kin.pose_stamp(a.body),
-                kin.pose_stamp(b.body),
-                kin.vel_stamp(a.body),
-                kin.vel_stamp(b.body),
-            ]
-        };
-        if key[0] != NEVER && pw.spd_key[i] == key {
-            speed += pw.spd_term[i];
-            continue;
-        }
-        let d = pw.points[i].frozen_in_ground_m - pw.points[i - 1].frozen_in_ground_m;
-        let v_a = cached_velocity(model, path, pw, i - 1, u, kin);
-        let v_b = cached_velocity(model, path, pw, i, u, kin);
-        let dv = v_b - v_a;
-        let len = d.norm();
-        let term = if len < EPS { dv.norm() } else { (d / len).dot(&dv) };
-        if key[0] != NEVER {
-            pw.spd_key[i] = key;
+            let d = pw.points[i].frozen_in_ground_m - pw.points[i - 1].frozen_in_ground_m;
+            let v_a = cached_velocity(model, path, pw, i - 1, u, kin);
+            let v_b = cached_velocity(model, path, pw, i, u, kin);
+            let dv = v_b - v_a;
+            let len = d.norm();
+            let term = if len < EPS { dv.norm() } else { (d / len).dot(&dv) };
             pw.spd_term[i] = term;
-        }
+            term
+        };
         speed += term;
     }
     pw.speed_m_per_s = speed;
