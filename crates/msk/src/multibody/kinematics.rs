@@ -289,13 +289,16 @@ pub fn update_velocities(model: &Model, u: &[f64], kin: &mut Kinematics) {
                 u_bits[k] = u[c.index()].to_bits();
             }
         }
-        let inputs = (
-            kin.memo.pose_stamp[joint.child_body.index()],
-            kin.memo.vel_stamp[joint.parent_body.index()],
-            u_bits,
-        );
-        if kin.memo.vel_inputs[j] == Some(inputs) {
-            continue;
+        let inputs =
+            (kin.memo.pose_stamp[joint.child_body.index()], kin.memo.vel_stamp[joint.parent_body.index()], u_bits);
+        if let Some((a, b, c)) = kin.memo.vel_inputs[j] {
+            let mut diff = (a ^ inputs.0) | (b ^ inputs.1);
+            for k in 0..6 {
+                diff |= c[k] ^ inputs.2[k];
+            }
+            if diff == 0 {
+                continue;
+            }
         }
         kin.memo.vel_inputs[j] = Some(inputs);
         kin.memo.vel_stamp[joint.child_body.index()] = new_pose_stamp();

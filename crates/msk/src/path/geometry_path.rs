@@ -247,12 +247,6 @@ impl PathWorkspace {
         }
     }
 
-    /// The stamp of entry `j` of `points`: it changes whenever that entry changes.
-    #[inline]
-    pub(crate) fn entry_stamp(&self, j: usize) -> u64 {
-        self.pub_stamp.get(j).copied().unwrap_or(NEVER)
-    }
-
     /// Entry of end `end` of PathWrap `w`.
     #[inline]
     fn wrap_entry(&self, w: usize, end: usize) -> Entry {
@@ -441,7 +435,7 @@ impl Eval<'_> {
         }
         let k = w * pw.n_points + e;
         let stamps = [self.kin.pose_stamp(pw.ent_body[e]), self.kin.pose_stamp(wo.body)];
-        if pw.pt_in_wrap_stamp[k] == stamps {
+        if same_key(&pw.pt_in_wrap_stamp[k], &stamps) {
             return pw.pt_in_wrap[k];
         }
         let p = wo.X_BW.apply_inverse(&self.location_in(pw, e, wo.body, X_GB));
@@ -525,7 +519,7 @@ impl Eval<'_> {
         };
         if fixed {
             for k in slots.clone() {
-                if pw.seg_e2[k] == e2 && pw.segs[k].stamps == stamps {
+                if pw.seg_e2[k] == e2 && same_key(&pw.segs[k].stamps, &stamps) {
                     cache.hits += 1;
                     return pw.segs[k].out;
                 }
@@ -892,7 +886,7 @@ pub fn update_path_speed(model: &Model, path: PathId, u: &[f64], kin: &Kinematic
         let e = &pw.points[j];
         let moving = matches!(e.source, PathEntrySource::Point(k) if pw.pt_moving[k]);
         let key = if moving { [NEVER; 2] } else { [pw.pub_stamp[j], kin.vel_stamp(e.body)] };
-        let same = key[0] != NEVER && pw.spd_entry[j] == key;
+        let same = key[0] != NEVER && same_key(&pw.spd_entry[j], &key);
         pw.spd_same[j] = same;
         pw.spd_entry[j] = key;
         if !same {
