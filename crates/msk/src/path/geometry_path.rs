@@ -217,13 +217,14 @@ impl PathWorkspace {
             n_points: n,
             seq: Vec::with_capacity(ne),
             ent_body,
-            ent_loc: vec![z; ne],
+            ent_loc: gp.points.iter().map(|p| p.location_in_body_m).chain(std::iter::repeat_n(z, 2 * w)).collect(),
             ent_g: vec![z; ne],
-            ent_frozen: vec![false; ne],
+            // a path point's ground location is never stale
+            ent_frozen: (0..ne).map(|e| e < n).collect(),
             ent_fresh: vec![false; ne],
             ent_object,
-            pt_active: vec![false; n],
-            pt_moving: vec![false; n],
+            pt_active: gp.points.iter().map(|p| !matches!(p.kind, PathPointKind::Conditional { .. })).collect(),
+            pt_moving: gp.points.iter().map(|p| matches!(p.kind, PathPointKind::Moving { .. })).collect(),
             pt_dloc: vec![z; n],
             pt_stamp: vec![NEVER; n],
             pt_in_wrap: vec![z; w * n],
@@ -693,11 +694,11 @@ pub fn update_path_geometry(
     // path points: activity, current location, ground location (never stale; a fixed point's
     // is kept while its body's pose is unchanged)
     for (i, pt) in gp.points.iter().enumerate() {
-        let fixed_active = match &pt.kind {
-            PathPointKind::Fixed => Some(true),
+        match &pt.kind {
+            PathPointKind::Fixed => {}
             PathPointKind::Conditional { coordinate, range } => {
                 let x = q.get(coordinate.index()).copied().unwrap_or(0.0);
-                Some(range[0] - CONDITIONAL_RANGE_TOL <= x && x <= range[1] + CONDITIONAL_RANGE_TOL)
+                pw.pt_active[i] = range[0] - CONDITIONAL_RANGE_TOL <= x && x <= range[1] + CONDITIONAL_RANGE_TOL;
             }
             PathPointKind::Moving { functions, coordinates } => {
                 let mut loc = V3::zeros();
@@ -709,28 +710,22 @@ pub fn update_path_geometry(
                         dloc[k] = functions[k].eval(x)[1];
                     }
                 }
-                pw.pt_active[i] = true;
-                pw.pt_moving[i] = true;
                 pw.pt_dloc[i] = dloc;
-                pw.pt_stamp[i] = NEVER;
                 pw.pt_recomputed[i] = true;
                 pw.ent_loc[i] = loc;
                 pw.ent_g[i] = kin.X_GB[pt.body.index()].apply(&loc);
-                None
-            }
-        };
-        if let Some(active) = fixed_active {
-            pw.pt_active[i] = active;
-            let stamp = kin.pose_stamp(pt.body);
-            pw.pt_recomputed[i] = pw.pt_stamp[i] != stamp;
-            if pw.pt_stamp[i] != stamp {
-                pw.pt_moving[i] = false;
-                pw.ent_loc[i] = pt.location_in_body_m;
-                pw.ent_g[i] = kin.X_GB[pt.body.index()].apply(&pt.location_in_body_m);
-                pw.pt_stamp[i] = stamp;
+                continue;
             }
         }
-        pw.ent_frozen[i] = true;
+        // fixed and conditional points: location constant, ground location kept while the
+        // body's pose stamp is unchanged
+        let stamp = kin.pose_stamp(pt.body);
+        let changed = pw.pt_stamp[i] != stamp;
+        pw.pt_recomputed[i] = changed;
+        if changed {
+            pw.ent_g[i] = kin.X_GB[pt.body.index()].apply(&pt.location_in_body_m);
+            pw.pt_stamp[i] = stamp;
+        }
     }
     // a new evaluation: no wrap point read yet
     let n = pw.n_points;
@@ -884,7 +879,10 @@ pub fn update_path_speed(model: &Model, path: PathId, u: &[f64], kin: &Kinematic
     let n = pw.points.len().min(pw.spd_entry.len());
     for j in 0..n {
         let e = &pw.points[j];
-        let moving = matches!(e.source, PathEntrySource::Point(k) if pw.pt_moving[k]);
+        let moving = match e.source {
+            PathEntrySource::Point(k) => pw.pt_moving[k],
+            PathEntrySource::Wrap { .. } => false,
+        };
         let key = if moving { [NEVER; 2] } else { [pw.pub_stamp[j], kin.vel_stamp(e.body)] };
         let same = key[0] != NEVER && same_key(&pw.spd_entry[j], &key);
         pw.spd_same[j] = same;
