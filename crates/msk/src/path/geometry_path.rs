@@ -607,7 +607,7 @@ impl Eval<'_> {
                 // best candidate: (insert index, r1_B, r2_B, arc length)
                 let mut best: Option<(usize, V3, V3, f64)> = None;
                 let mut min_length_change = f64::INFINITY;
-                let X_GB = self.kin.X_GB[wo.body.index()];
+                let X_GB = &self.kin.X_GB[wo.body.index()];
                 for pt1 in start..end {
                     let pt2 = pt1 + 1;
                     let (e1, e2) = (pw.seq[pt1], pw.seq[pt2]);
@@ -615,7 +615,7 @@ impl Eval<'_> {
                     if o1 != NO_OBJECT && o1 == o2 {
                         continue;
                     }
-                    let res = self.wrap_segment(pw, w, wo, &X_GB, e1, e2, single_wrap, cache);
+                    let res = self.wrap_segment(pw, w, wo, X_GB, e1, e2, single_wrap, cache);
                     pw.result[i] = res.code;
                     let usable = res.valid;
                     match res.code {

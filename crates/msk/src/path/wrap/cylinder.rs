@@ -59,6 +59,15 @@ fn acos_differ_more_than(a: f64, b: f64, threshold: f64) -> bool {
     (a.acos() - b.acos()).abs() > threshold
 }
 
+/// `unit(v)·dn` for the uses above (acos and the bounds of [`acos_differ_more_than`], which do
+/// not see the sign of a zero): for finite `v` the x and y terms of the dot product are zeros,
+/// so it is the z component of `unit(v)`, without dividing the other two.
+#[inline]
+fn axial_cosine(v: &V3) -> f64 {
+    let mag = dot(v, v).sqrt();
+    if mag.is_finite() && mag >= super::geometry::EPS { v[2] / mag } else { dot(&unit(v), &DN) }
+}
+
 /// Squared distance of `pt` from the axis line (`dist_sq_point_to_line(pt, P0, DN)`).
 #[inline]
 fn dist_sq_to_axis(pt: &V3) -> f64 {
@@ -307,10 +316,8 @@ fn spiral_path(p1: &V3, p2: &V3, r1: &mut V3, r2: &mut V3, radius: f64, long_wra
 /// r-w meet at an angle to the axis that differs by more than 0.1°, move r along the axis
 /// (over-relaxed by 1.5). Returns whether r moved.
 fn adjust_tangent_point(p: &V3, r: &mut V3, w: &V3) -> bool {
-    let pr = unit(&(*r - p));
-    let rw = unit(&(w - *r));
-    // alpha = acos(pr·dn), omega = acos(rw·dn)
-    if acos_differ_more_than(dot(&pr, &DN), dot(&rw, &DN), TANGENCY_THRESHOLD_RAD) {
+    // alpha = acos(unit(r - p)·dn), omega = acos(unit(w - r)·dn)
+    if acos_differ_more_than(axial_cosine(&(*r - p)), axial_cosine(&(w - *r)), TANGENCY_THRESHOLD_RAD) {
         let (pa, _) = projection_along(p, r, &DN);
         let (wa, _) = projection_along(w, r, &DN);
         // OpenSim leaves the intersection undefined for parallel lines; keep r there
