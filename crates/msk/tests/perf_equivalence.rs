@@ -9,10 +9,10 @@
 //! command line: `exoloop forward` run b at accuracy 1e-5 and 1e-8 and `exoloop geometry` over
 //! 40 × 36 and 41 × 36 shoulder × elbow grids give byte-identical files.)
 
+use exo_msk::State;
 use exo_msk::model::{Model, PathWrap};
 use exo_msk::path::wrap::WrapMethod;
-use exo_msk::workspace::{derivatives, realize_position, realize_velocity, Workspace};
-use exo_msk::State;
+use exo_msk::workspace::{Workspace, derivatives, realize_position, realize_velocity};
 use nalgebra::Vector3;
 
 /// arm26, plus a path actuator that goes distal -> proximal -> distal (so unchanged entries

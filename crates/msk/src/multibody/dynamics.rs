@@ -181,7 +181,7 @@ pub fn solve_accelerations(
     }
     // M_ff = L Lᵀ, then forward and back substitution
     if !cholesky_factor(a, 0.0, nf, &mut scratch.lower) {
-        let j = (0..nf).find(|&j| !(a[j * nf + j] > 0.0)).unwrap_or(0);
+        let j = (0..nf).find(|&j| a[j * nf + j].is_nan() || a[j * nf + j] <= 0.0).unwrap_or(0);
         return Err(DynamicsError::SingularMassMatrix(scratch.free[j]));
     }
     cholesky_solve(&scratch.lower, nf, y);

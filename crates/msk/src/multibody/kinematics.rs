@@ -2,7 +2,7 @@
 
 use crate::ids::{BodyId, CoordinateId, JointId};
 use crate::model::Model;
-use crate::spatial::{rotation_about_axis, Transform};
+use crate::spatial::{Transform, rotation_about_axis};
 use nalgebra::{Matrix3, Vector3};
 use std::sync::atomic::{AtomicU64, Ordering};
 

@@ -13,7 +13,7 @@
 //! this is reproduced here because it changes the numbers when several wraps interact.
 #![allow(non_snake_case)]
 
-use super::wrap::{wrap_cylinder, wrap_ellipsoid, wrap_sphere, WrapCode, WrapMethod};
+use super::wrap::{WrapCode, WrapMethod, wrap_cylinder, wrap_ellipsoid, wrap_sphere};
 use crate::ids::{BodyId, CoordinateId, PathId};
 use crate::model::{Model, PathPointKind, WrapObject, WrapShape};
 use crate::multibody::{BodyForce, Kinematics};

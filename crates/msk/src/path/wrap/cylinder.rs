@@ -3,8 +3,8 @@
 //! TBME 54:1940, doi:10.1109/TBME.2007.901024).
 
 use super::geometry::{
-    cross, dist_sq, dot, dsign, intersect_line_seg_plane, intersect_lines, intersect_lines_second, normalize_or_zero,
-    projection, projection_along, unit, V3,
+    V3, cross, dist_sq, dot, dsign, intersect_line_seg_plane, intersect_lines, intersect_lines_second,
+    normalize_or_zero, projection, projection_along, unit,
 };
 use super::{Quadrant, WrapCode, WrapResult};
 use std::cmp::Ordering;
@@ -151,11 +151,7 @@ pub fn wrap_cylinder(
         let pick_b_a = (r1b, r2a, alpha_le_beta);
         let pick_a_b = (r1a, r2b, alpha_gt_beta);
         let choice = if on_side(&r1a) && on_side(&r1b) {
-            if on_side(&r2a) {
-                pick_b_a
-            } else {
-                pick_a_b
-            }
+            if on_side(&r2a) { pick_b_a } else { pick_a_b }
         } else if on_side(&r1a) {
             pick_a_b
         } else if on_side(&r1b) || on_side(&r2a) {
@@ -212,11 +208,7 @@ pub fn wrap_cylinder(
         let dist1 = dist_sq(&mpt, &apex1);
         let dist2 = dist_sq(&mpt, &apex2);
         let apex = if far_side_wrap {
-            if dist1 < dist2 {
-                apex2
-            } else {
-                apex1
-            }
+            if dist1 < dist2 { apex2 } else { apex1 }
         } else if dist1 < dist2 {
             apex1
         } else {

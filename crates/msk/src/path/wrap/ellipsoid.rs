@@ -2,7 +2,7 @@
 //! the fan method, tangent points by damped Gauss-Newton, arc by a fan of rays in the plane, as in
 //! SIMM/OpenSim (Delp et al. 2007, IEEE TBME 54:1940, doi:10.1109/TBME.2007.901024).
 
-use super::geometry::{cross, dot, dsign, equal_within_error, in_unit_open, norm, unit, V3};
+use super::geometry::{V3, cross, dot, dsign, equal_within_error, in_unit_open, norm, unit};
 use super::{Quadrant, WrapCode, WrapMethod, WrapResult};
 
 /// Below this value of the direction cosine, the fan method alone sets the plane.

@@ -47,11 +47,7 @@ pub(crate) fn in_unit_open(l: f64) -> bool {
 #[inline]
 pub(crate) fn normalize_or_zero(v: &V3) -> (V3, f64) {
     let mag = norm(v);
-    if mag < EPS {
-        (V3::zeros(), mag)
-    } else {
-        (V3::new(v[0] / mag, v[1] / mag, v[2] / mag), mag)
-    }
+    if mag < EPS { (V3::zeros(), mag) } else { (V3::new(v[0] / mag, v[1] / mag, v[2] / mag), mag) }
 }
 
 /// Unit vector or zero (see [`normalize_or_zero`]).
@@ -63,11 +59,7 @@ pub(crate) fn unit(v: &V3) -> V3 {
 /// OpenSim's DSIGN: 1 for v >= 0, else -1 (so NaN gives -1).
 #[inline]
 pub(crate) fn dsign(v: f64) -> f64 {
-    if v >= 0.0 {
-        1.0
-    } else {
-        -1.0
-    }
+    if v >= 0.0 { 1.0 } else { -1.0 }
 }
 
 /// EQUAL_WITHIN_ERROR(a, b): |a - b| <= 2e-13.

@@ -2,7 +2,7 @@
 //! the centre, as in SIMM/OpenSim (Delp et al. 2007, IEEE TBME 54:1940,
 //! doi:10.1109/TBME.2007.901024). Not used by arm26, so not checked against OpenSim numbers.
 
-use super::geometry::{cross, dist_sq, dot, dsign, in_unit_open, norm, unit, V3};
+use super::geometry::{V3, cross, dist_sq, dot, dsign, in_unit_open, norm, unit};
 use super::{Quadrant, WrapCode, WrapResult};
 
 /// Wraps the segment `p1_w`-`p2_w` (wrap frame, m) over the sphere of radius `radius_m` centred at
