@@ -59,6 +59,9 @@ pub struct DynamicsScratch {
     factor: Vec<f64>,
     lower: Vec<f64>,
     y: Vec<f64>,
+    col_v: Vec<Vector3<f64>>,
+    col_w: Vec<Vector3<f64>>,
+    col_index: Vec<usize>,
 }
 
 impl DynamicsScratch {
@@ -72,6 +75,9 @@ impl DynamicsScratch {
             factor: vec![0.0; n * n],
             lower: vec![0.0; n * n],
             y: vec![0.0; n],
+            col_v: Vec::with_capacity(n),
+            col_w: Vec::with_capacity(n),
+            col_index: Vec::with_capacity(n),
         }
     }
 }
@@ -121,23 +127,21 @@ pub fn mass_matrix_and_rhs(
         let F = applied_body[b].force - a_com * body.mass_kg;
         let N = applied_body[b].moment - r_c.cross(&applied_body[b].force) - I * al - w.cross(&(I * w));
         // Jacobian columns of this body's COM
-        let mut col_v = [Vector3::zeros(); 64];
-        let mut col_w = [Vector3::zeros(); 64];
-        let mut idx = [0usize; 64];
-        let mut m = 0;
+        let (col_v, col_w, idx) = (&mut scratch.col_v, &mut scratch.col_w, &mut scratch.col_index);
+        col_v.clear();
+        col_w.clear();
+        idx.clear();
         let mut cur = BodyId::from_index(b);
         while let Some(j) = model.bodies[cur.index()].parent_joint {
             let joint = &model.joints[j.index()];
             for &c in &joint.coordinates {
-                if m < 64 {
-                    col_w[m] = kin.H_w[c.index()];
-                    col_v[m] = kin.H_v[c.index()] + kin.H_w[c.index()].cross(&(p_com - kin.p_GMo[j.index()]));
-                    idx[m] = c.index();
-                    m += 1;
-                }
+                col_w.push(kin.H_w[c.index()]);
+                col_v.push(kin.H_v[c.index()] + kin.H_w[c.index()].cross(&(p_com - kin.p_GMo[j.index()])));
+                idx.push(c.index());
             }
             cur = joint.parent_body;
         }
+        let m = idx.len();
         for a in 0..m {
             scratch.rhs[idx[a]] += col_v[a].dot(&F) + col_w[a].dot(&N);
             let Iw = I * col_w[a];
