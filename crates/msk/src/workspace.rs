@@ -205,6 +205,11 @@ pub fn realize_acceleration(model: &Model, ws: &mut Workspace) -> Result<(), Eng
 
 /// All stages at `y`, then the state derivative `ydot`: `q̇ = u` (0 for locked coordinates),
 /// `u̇`, and each muscle's activation and fibre-length rates (0 if it applies no force).
+///
+/// The path lengthening speeds are not computed here: no state derivative depends on them (the
+/// Thelen fibre velocity comes from the force balance, thelen2003-muscle.md §4-§5; the path speed
+/// only gives the reported tendon velocity). They are set to NaN, so the muscles' tendon
+/// velocities after this call are NaN; call [`realize_velocity`] for them.
 pub fn derivatives(
     model: &Model,
     y: &[f64],
@@ -214,7 +219,11 @@ pub fn derivatives(
 ) -> Result<(), EngineError> {
     let nq = model.nq();
     realize_position(model, &y[..nq], ws);
-    realize_velocity(model, &y[nq..2 * nq], ws);
+    update_velocities(model, &y[nq..2 * nq], &mut ws.kin);
+    for pw in &mut ws.paths {
+        pw.speed_m_per_s = f64::NAN;
+    }
+    ws.stage = Stage::Velocity;
     realize_dynamics(model, y, controls, ws);
     realize_acceleration(model, ws)?;
     for (i, c) in model.coordinates.iter().enumerate() {
