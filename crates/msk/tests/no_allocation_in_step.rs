@@ -8,15 +8,23 @@ use exo_msk::integrate::MersonSettings;
 use exo_msk::model::Model;
 use exo_msk::workspace::{Workspace, equilibrate_muscles};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
-static COUNTING: AtomicBool = AtomicBool::new(false);
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // only the stepping thread counts: the test harness's own threads may allocate meanwhile
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn counting() -> bool {
+    COUNTING.try_with(|c| c.get()).unwrap_or(false)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counting() {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         }
         unsafe { System.alloc(layout) }
@@ -25,7 +33,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counting() {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         }
         unsafe { System.realloc(ptr, layout, new_size) }
@@ -50,9 +58,9 @@ fn integration_steps_do_not_allocate() {
     // warm up (first evaluation fills caches)
     integ.advance_to(&mut sys, &mut state.t, &mut state.y, 0.01).unwrap();
     let before = integ.stats;
-    COUNTING.store(true, Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
     integ.advance_to(&mut sys, &mut state.t, &mut state.y, 0.2).unwrap();
-    COUNTING.store(false, Ordering::SeqCst);
+    COUNTING.with(|c| c.set(false));
     let evaluations = integ.stats.rhs_evaluations - before.rhs_evaluations;
     let n = ALLOCATIONS.load(Ordering::SeqCst);
     eprintln!("{evaluations} right-hand-side evaluations, {n} allocations");
