@@ -6,15 +6,22 @@ mod common;
 use common::{Rng, random_feasible, random_infeasible};
 use exo_command::{ActivationDynamics, StaticOptimizer};
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // only the solving thread counts: the test harness's own threads may allocate meanwhile
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
 
 // SAFETY: forwards to the system allocator, only counting calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        if COUNTING.try_with(|c| c.get()).unwrap_or(false) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -39,6 +46,7 @@ fn solve_and_inversion_do_not_allocate() {
     let mut x = vec![0.0; 40];
     let dynamics = ActivationDynamics::ARM26;
     let before = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
     let mut checksum = 0.0;
     for d in &problems {
         let prob = d.problem(if d.n_var % 2 == 0 { 2.0 } else { 3.0 });
@@ -47,6 +55,7 @@ fn solve_and_inversion_do_not_allocate() {
         let cmd = dynamics.invert_exact(0.2, 0.1 + x[0].clamp(0.0, 0.8), 1.0 / 120.0).unwrap();
         checksum += cmd.excitation;
     }
+    COUNTING.with(|c| c.set(false));
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(checksum.is_finite());
     assert_eq!(after - before, 0, "{} allocations in {} solves", after - before, problems.len());
