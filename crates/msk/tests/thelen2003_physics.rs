@@ -4,40 +4,13 @@
 
 use exo_msk::muscle::{MuscleParamError, MuscleState, Thelen2003, Thelen2003Params};
 
-/// arm26 muscles (osim-format.md table): name, F_iso, l_opt, l_s, φ_opt.
-const ARM26: [(&str, f64, f64, f64, f64); 6] = [
-    ("TRIlong", 798.52, 0.134, 0.143, 0.20943951),
-    ("TRIlat", 624.3, 0.1138, 0.098, 0.15707963),
-    ("TRImed", 624.3, 0.1138, 0.0908, 0.15707963),
-    ("BIClong", 624.3, 0.1157, 0.2723, 0.0),
-    ("BICshort", 435.56, 0.1321, 0.1923, 0.0),
-    ("BRA", 987.26, 0.0858, 0.0535, 0.0),
-];
-
-fn arm26_params(i: usize) -> Thelen2003Params {
-    let (_, f_iso, l_opt, l_s, phi) = ARM26[i];
-    Thelen2003Params {
-        max_isometric_force_n: f_iso,
-        optimal_fiber_length_m: l_opt,
-        tendon_slack_length_m: l_s,
-        pennation_angle_at_optimal_rad: phi,
-        max_contraction_velocity: 10.0,
-        activation_time_constant_s: 0.01,
-        deactivation_time_constant_s: 0.04,
-        fmax_tendon_strain: 0.033,
-        fmax_muscle_strain: 0.6,
-        kshape_active: 0.5,
-        kshape_passive: 4.0,
-        af: 0.3,
-        flen: 1.8,
-        fv_linear_extrap_threshold: 0.95,
-        maximum_pennation_angle_rad: 0.1f64.acos(),
-        minimum_activation: 0.01,
-    }
+/// Muscle `i` of the embedded arm26 (its parameters are the model's facts).
+fn arm26(i: usize) -> Thelen2003 {
+    exo_msk::model::arm26().muscles[i].model
 }
 
-fn arm26(i: usize) -> Thelen2003 {
-    Thelen2003::new(arm26_params(i)).expect("valid arm26 parameters")
+fn arm26_params(i: usize) -> Thelen2003Params {
+    *arm26(i).params()
 }
 
 fn all_models() -> Vec<Thelen2003> {
