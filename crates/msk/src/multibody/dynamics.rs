@@ -207,22 +207,28 @@ pub fn body_accelerations(
     alpha[0] = Vector3::zeros();
     a_Bo[0] = Vector3::zeros();
     for b in 1..model.bodies.len() {
-        let p_Bo = kin.X_GB[b].p;
-        let mut al = kin.alpha_bias[b];
-        let mut a = kin.a_Bo_bias[b];
-        let mut cur = BodyId::from_index(b);
-        while let Some(j) = model.bodies[cur.index()].parent_joint {
-            let joint = &model.joints[j.index()];
-            for &c in &joint.coordinates {
-                let ud = udot[c.index()];
-                al += kin.H_w[c.index()] * ud;
-                a += kin.point_column(c, &p_Bo) * ud;
-            }
-            cur = joint.parent_body;
-        }
-        alpha[b] = al;
-        a_Bo[b] = a;
+        (alpha[b], a_Bo[b]) = body_acceleration(model, kin, udot, b);
     }
+}
+
+/// Angular acceleration and origin acceleration of body `b` (index ≥ 1) for `udot`, in ground:
+/// the velocity-product terms plus every ancestor coordinate's Jacobian column times its `u̇`.
+#[inline]
+fn body_acceleration(model: &Model, kin: &Kinematics, udot: &[f64], b: usize) -> (Vector3<f64>, Vector3<f64>) {
+    let p_Bo = kin.X_GB[b].p;
+    let mut al = kin.alpha_bias[b];
+    let mut a = kin.a_Bo_bias[b];
+    let mut cur = BodyId::from_index(b);
+    while let Some(j) = model.bodies[cur.index()].parent_joint {
+        let joint = &model.joints[j.index()];
+        for &c in &joint.coordinates {
+            let ud = udot[c.index()];
+            al += kin.H_w[c.index()] * ud;
+            a += kin.point_column(c, &p_Bo) * ud;
+        }
+        cur = joint.parent_body;
+    }
+    (al, a)
 }
 
 /// Inverse dynamics (multibody.md §6): the generalised forces `tau` that, with the applied body
@@ -245,18 +251,7 @@ pub fn inverse_dynamics(
         let r_c = X.R * body.com_in_body_m;
         let I = inertia_in_ground(model, kin, b);
         let w = kin.w_GB[b];
-        let mut al = kin.alpha_bias[b];
-        let mut a = kin.a_Bo_bias[b];
-        let mut cur = BodyId::from_index(b);
-        while let Some(j) = model.bodies[cur.index()].parent_joint {
-            let joint = &model.joints[j.index()];
-            for &c in &joint.coordinates {
-                let ud = udot[c.index()];
-                al += kin.H_w[c.index()] * ud;
-                a += kin.point_column(c, &X.p) * ud;
-            }
-            cur = joint.parent_body;
-        }
+        let (al, a) = body_acceleration(model, kin, udot, b);
         let a_com = a + al.cross(&r_c) + w.cross(&w.cross(&r_c));
         let f = a_com * body.mass_kg;
         let n_com = I * al + w.cross(&(I * w));
