@@ -1,7 +1,7 @@
 //! The `.sto` that `exoloop forward` writes loads in OpenSim 4.x as a states trajectory.
 //! Needs a Python with the `opensim` package ($OPENSIM_PYTHON, or the venv that
 //! ../shared/bench/opensim_baseline.sh makes at ~/.cache/opensim-4.6-venv) and ../shared;
-//! says SKIPPED loudly without them.
+//! says SKIPPED loudly without them, and fails under `EXOLOOP_REQUIRE_SHARED=1`.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -18,10 +18,9 @@ fn opensim_python() -> Option<PathBuf> {
 
 #[test]
 fn opensim_loads_forward_states_sto() {
-    let (Some(py), Some(shared)) = (opensim_python(), exo_osim::shared_dir()) else {
-        eprintln!(
-            "SKIPPED: no Python with `opensim` (set OPENSIM_PYTHON) or no ../shared: the OpenSim read-back check did not run"
-        );
+    let Some(shared) = exo_osim::shared_or_skip(module_path!()) else { return };
+    let Some(py) = opensim_python() else {
+        exo_osim::skip_or_fail(module_path!(), "no Python with `opensim` (set OPENSIM_PYTHON; .ci/run installs one)");
         return;
     };
     let dir = std::env::temp_dir().join(format!("exoloop-sto-{}", std::process::id()));

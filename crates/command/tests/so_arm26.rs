@@ -22,10 +22,7 @@ const Q_END: f64 = 1.5708;
 const MUSCLES: [&str; 6] = ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"];
 
 fn shared() -> Option<PathBuf> {
-    let s = exo_osim::shared_dir();
-    if s.is_none() {
-        eprintln!("SKIPPED: ../shared not found");
-    }
+    let s = exo_osim::shared_or_skip(module_path!());
     s
 }
 

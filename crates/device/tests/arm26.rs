@@ -11,8 +11,7 @@ use exo_msk::multibody::{BodyForce, generalized_forces};
 use exo_msk::path::{PathWorkspace, WrapCache, apply_path_tension, update_path_geometry};
 
 fn arm26_models() -> Option<Vec<(String, Model)>> {
-    let Some(shared) = exo_osim::shared_dir() else {
-        eprintln!("SKIPPED: ../shared not found");
+    let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
         return None;
     };
     let mut out = Vec::new();

@@ -11,10 +11,7 @@ use exo_msk::workspace::{Workspace, equilibrate_muscles, realize_dynamics, reali
 use std::path::PathBuf;
 
 fn shared() -> Option<PathBuf> {
-    let s = exo_osim::shared_dir();
-    if s.is_none() {
-        eprintln!("SKIPPED: ../shared not found (set EXOLOOP_SHARED); the OpenSim comparison did not run");
-    }
+    let s = exo_osim::shared_or_skip(module_path!());
     s
 }
 

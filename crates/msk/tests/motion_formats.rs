@@ -7,8 +7,7 @@ use exo_msk::motion::{DerivativeSource, MotionError, MotionOptions, read_motion}
 use std::path::PathBuf;
 
 fn arm26() -> Option<Model> {
-    let Some(shared) = exo_osim::shared_dir() else {
-        eprintln!("SKIPPED: ../shared not found");
+    let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
         return None;
     };
     let doc = exo_osim::read_model(&shared.join("models/arm26.osim"), &Default::default()).expect("arm26 reads");

@@ -3,7 +3,6 @@
 //! doi:10.1115/1.4023390).
 
 use exo_msk::muscle::{MuscleState, Thelen2003, Thelen2003Params};
-use std::path::PathBuf;
 
 /// arm26 muscles (osim-format.md table): name, F_iso, l_opt, l_s, φ_opt.
 const ARM26: [(&str, f64, f64, f64, f64); 6] = [
@@ -35,10 +34,6 @@ fn arm26_params(i: usize) -> Thelen2003Params {
         maximum_pennation_angle_rad: 0.1f64.acos(),
         minimum_activation: 0.01,
     }
-}
-
-fn shared_dir() -> Option<PathBuf> {
-    exo_osim::shared_dir()
 }
 
 struct Table {
@@ -94,13 +89,12 @@ fn value(q: &str, s: &MuscleState) -> f64 {
 
 #[test]
 fn arm26_equilibrium_matches_opensim() {
-    let Some(shared) = shared_dir() else {
-        eprintln!("SKIPPED: ../shared not found");
+    let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
         return;
     };
     let path = shared.join("reference/opensim/muscle_static.csv");
     if !path.is_file() {
-        eprintln!("SKIPPED: {} not found", path.display());
+        exo_osim::skip_or_fail(module_path!(), &format!("{} not found", path.display()));
         return;
     }
     let t = read_csv(&path);
@@ -178,13 +172,12 @@ fn arm26_equilibrium_matches_opensim() {
 }
 
 fn reference(name: &str) -> Option<Table> {
-    let Some(shared) = shared_dir() else {
-        eprintln!("SKIPPED: ../shared not found");
+    let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
         return None;
     };
     let path = shared.join("reference/opensim").join(name);
     if !path.is_file() {
-        eprintln!("SKIPPED: {} not found", path.display());
+        exo_osim::skip_or_fail(module_path!(), &format!("{} not found", path.display()));
         return None;
     }
     Some(read_csv(&path))

@@ -25,10 +25,7 @@ use std::path::PathBuf;
 type V3 = Vector3<f64>;
 
 fn shared() -> Option<PathBuf> {
-    let d = exo_osim::shared_dir();
-    if d.is_none() {
-        eprintln!("SKIPPED: ../shared not found");
-    }
+    let d = exo_osim::shared_or_skip(module_path!());
     d
 }
 

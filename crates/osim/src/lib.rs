@@ -36,3 +36,23 @@ pub fn shared_dir() -> Option<PathBuf> {
     };
     if p.is_dir() { Some(std::fs::canonicalize(&p).unwrap_or(p)) } else { None }
 }
+
+/// The shared data directory for a test that needs it: `Some(dir)` when present; when absent,
+/// prints `SKIPPED: <what>: ../shared not found` to stderr and returns `None`, or panics when
+/// `EXOLOOP_REQUIRE_SHARED=1` (CI sets it, so a test that needs ../shared can never pass vacuously).
+pub fn shared_or_skip(what: &str) -> Option<PathBuf> {
+    let d = shared_dir();
+    if d.is_none() {
+        skip_or_fail(what, "../shared not found (set EXOLOOP_SHARED)");
+    }
+    d
+}
+
+/// Reports a test that cannot run for want of `reason`: `SKIPPED: <what>: <reason>` on stderr, or
+/// a panic when `EXOLOOP_REQUIRE_SHARED=1` (the environment CI promises has everything).
+pub fn skip_or_fail(what: &str, reason: &str) {
+    if std::env::var_os("EXOLOOP_REQUIRE_SHARED").is_some_and(|v| v == "1") {
+        panic!("{what}: {reason}, and EXOLOOP_REQUIRE_SHARED=1 requires it");
+    }
+    eprintln!("SKIPPED: {what}: {reason}");
+}

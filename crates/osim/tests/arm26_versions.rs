@@ -4,8 +4,7 @@
 use exo_osim::*;
 
 fn load(name: &str) -> Option<ModelDocument> {
-    let Some(shared) = shared_dir() else {
-        eprintln!("SKIPPED: ../shared not found");
+    let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
         return None;
     };
     let path = shared.join("models").join(name);

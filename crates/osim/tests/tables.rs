@@ -166,8 +166,7 @@ fn failed_or_abandoned_writes_leave_no_tmp_and_keep_the_old_file() {
 
 #[test]
 fn reference_csvs_read() {
-    let Some(shared) = shared_dir() else {
-        eprintln!("SKIPPED: ../shared not found");
+    let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
         return;
     };
     let t = read_table(&shared.join("reference/opensim/forward_a.csv")).unwrap();

@@ -310,8 +310,7 @@ mod tests {
 
     #[test]
     fn builtin_equals_arm26_osim() {
-        let Some(shared) = exo_osim::shared_dir() else {
-            eprintln!("SKIPPED: ../shared not found");
+        let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
             return;
         };
         let path = shared.join("models").join("arm26.osim");

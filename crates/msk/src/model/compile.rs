@@ -634,8 +634,7 @@ mod tests {
 
     /// arm26 read from ../shared (the builtin copy lives in builtin.rs and has its own tests).
     fn arm26_doc() -> Option<ModelDocument> {
-        let Some(shared) = exo_osim::shared_dir() else {
-            eprintln!("SKIPPED: ../shared not found");
+        let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
             return None;
         };
         let path = shared.join("models").join("arm26.osim");
