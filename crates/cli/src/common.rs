@@ -61,7 +61,8 @@ pub fn load_model(args: &ModelArgs) -> CliResult<Model> {
     Ok(Model::from_document(&doc)?)
 }
 
-fn report_diagnostics(diags: &[Diagnostic]) {
+/// Prints the reader's warnings (unsupported components it skipped) on stderr.
+pub fn report_diagnostics(diags: &[Diagnostic]) {
     let warnings: Vec<&Diagnostic> = diags.iter().filter(|d| d.severity == Severity::Warning).collect();
     if !warnings.is_empty() {
         eprintln!("exoloop: warning: {} model component(s) not supported and ignored:", warnings.len());

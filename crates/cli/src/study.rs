@@ -1,26 +1,30 @@
-//! `exoloop study` and `exoloop run`: the paper's study, and one scenario.
+//! `exoloop study` and `exoloop run`: a study (the paper's by default, or a study file), and one
+//! scenario.
 
-use crate::common::{CliError, CliResult, write_table, write_text};
+use crate::common::{CliError, CliResult, report_diagnostics, write_text};
 use exo_sim::scenario::Scenario;
-use exo_sim::study::run_study;
+use exo_sim::study::{Study, run_study};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `exoloop study`.
 #[derive(clap::Args, Debug)]
 pub struct StudyCmd {
+    /// A study file (TOML: a base scenario, conditions as overrides, tables and figures); default:
+    /// the paper's study (Sambhav et al. 2022), embedded.
+    study: Option<PathBuf>,
     /// Output folder.
     #[arg(long, default_value = "results/study")]
     out: PathBuf,
     /// Worker threads (default: all cores).
     #[arg(long, default_value_t = 0)]
     jobs: usize,
-    /// Optional JSON with `simulation_wall_s` (the 12 simulations only).
+    /// Optional JSON with `simulation_wall_s` (the simulations only) and `jobs`.
     #[arg(long)]
     stats: Option<PathBuf>,
-    /// Control step, s (the paper's 1/120 by default).
-    #[arg(long = "control-step", default_value_t = 1.0 / 120.0)]
-    control_step: f64,
+    /// Control step of every condition, s (overrides the study's `loop.control_step_s`).
+    #[arg(long = "control-step", allow_negative_numbers = true)]
+    control_step: Option<f64>,
 }
 
 /// Arguments of `exoloop run`.
@@ -31,6 +35,10 @@ pub struct RunCmd {
     /// Output folder.
     #[arg(long, default_value = "results/run")]
     out: PathBuf,
+    /// Print the resolved scenario (every default filled in) as TOML on stdout and exit; running
+    /// that file gives the same outputs.
+    #[arg(long = "print-resolved")]
+    print_resolved: bool,
 }
 
 fn make_dir(dir: &Path) -> CliResult<()> {
@@ -40,17 +48,27 @@ fn make_dir(dir: &Path) -> CliResult<()> {
 
 /// Runs `exoloop study`.
 pub fn run_study_cmd(cmd: StudyCmd) -> CliResult<()> {
-    if !(cmd.control_step > 0.0 && cmd.control_step <= 0.1) {
-        return Err(CliError::Input(format!("--control-step: expected 0 < h <= 0.1 s, found {}", cmd.control_step)));
+    let mut study = match &cmd.study {
+        Some(p) => Study::read(p),
+        None => Study::paper(),
     }
-    let model = exo_msk::Model::from_document(&exo_msk::model::arm26_document())?;
-    let bar = ProgressBar::new(12);
+    .map_err(|e| CliError::Input(e.to_string()))?;
+    if let Some(h) = cmd.control_step {
+        if !(h > 0.0 && h <= 0.1) {
+            return Err(CliError::Input(format!("--control-step: expected 0 < h <= 0.1 s, found {h}")));
+        }
+        study
+            .set_everywhere("loop.control_step_s", toml::Value::Float(h))
+            .map_err(|e| CliError::Input(e.to_string()))?;
+    }
+    let n = study.scenarios.len();
+    let bar = ProgressBar::new(n as u64);
     bar.set_style(
         ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} simulations {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let results = run_study(&model, cmd.control_step, cmd.jobs, |k| {
-        bar.set_message(k.file_stem());
+    let results = run_study(&study, cmd.jobs, |name| {
+        bar.set_message(name.to_string());
         bar.inc(1);
     })
     .map_err(|e| CliError::Simulation(e.to_string()))?;
@@ -63,20 +81,25 @@ pub fn run_study_cmd(cmd: StudyCmd) -> CliResult<()> {
         write_text(p, &format!("{}\n", serde_json::to_string_pretty(&json).unwrap_or_default()))?;
     }
     eprintln!(
-        "exoloop: 12 simulations in {:.3} s on {} thread(s); {} files in {}",
+        "exoloop: {} simulations in {:.3} s on {} thread(s); {} files in {}",
+        results.runs.len(),
         results.simulation_wall_s,
         results.jobs,
         files.len(),
         cmd.out.display()
     );
+    let label = results.spec.comparison.as_ref().and_then(|c| c.reference.as_ref()).map(|r| r.label.clone());
     for row in results.summary() {
+        let group: Vec<String> = row.group.iter().map(|(f, v)| results.level_title(f, v)).collect();
         eprintln!(
-            "  {:<5} {:>3} kg  {:<22} reduction {:>7.2} %  (paper {})",
-            row.speed.as_str(),
-            row.load_kg,
-            row.measure.column(),
+            "  {:<14} {:<22} reduction {:>7.2} %{}",
+            group.join(", "),
+            row.measure,
             row.reduction_percent,
-            row.paper_reduction_percent.map_or("-".to_string(), |p| format!("{p} %"))
+            match (&label, row.reference_percent) {
+                (Some(l), Some(p)) => format!("  ({l} {p} %)"),
+                _ => String::new(),
+            }
         );
     }
     Ok(())
@@ -87,33 +110,28 @@ pub fn run_scenario_cmd(cmd: RunCmd) -> CliResult<()> {
     let scenario = Scenario::read(&cmd.scenario).map_err(|e| CliError::Input(e.to_string()))?;
     let base = cmd.scenario.parent().map(Path::to_path_buf).unwrap_or_default();
     let file = cmd.scenario.display().to_string();
-    let mut lp = scenario.build(&base, None, &file).map_err(|e| CliError::Input(e.to_string()))?;
-    let rec = lp.run().map_err(|e| CliError::Simulation(e.to_string()))?;
+    let doc = exo_sim::scenario::load_document(&scenario.model.source, &base)
+        .map_err(|message| CliError::Input(format!("{file}: key `model.source`: {message}")))?;
+    report_diagnostics(&doc.diagnostics);
+    let model = exo_msk::Model::from_document(&doc)?;
+    if cmd.print_resolved {
+        let resolved = scenario.resolve(&base, Some(&model), &file).map_err(|e| CliError::Input(e.to_string()))?;
+        print!("{}", resolved.to_toml());
+        return Ok(());
+    }
+    let mut lp = scenario.build(&base, Some(model), &file).map_err(|e| CliError::Input(e.to_string()))?;
+    let result = lp.run().map_err(|e| CliError::Simulation(format!("{file}: {e}")))?;
     make_dir(&cmd.out)?;
-    let rows: Vec<Vec<f64>> =
-        (0..rec.columns.first().map_or(0, |c| c.len())).map(|i| rec.columns.iter().map(|c| c[i]).collect()).collect();
-    let csv = cmd.out.join(format!("{}.csv", scenario.name));
-    let sto = cmd.out.join(format!("{}.sto", scenario.name));
-    if scenario.output.wants("csv") {
-        write_table(&csv, &scenario.name, &rec.names, &rows)?;
-    }
-    if scenario.output.wants("sto") {
-        write_table(&sto, &scenario.name, &rec.names, &rows)?;
-    }
-    let json = serde_json::json!({
-        "tracking_rms_rad": rec.tracking_rms_rad, "tracking_max_rad": rec.tracking_max_rad,
-        "infeasible_steps": rec.infeasible_steps, "wall_s": rec.wall_s, "rhs_evaluations": rec.rhs_evaluations,
-    });
-    if scenario.output.wants("json") {
-        let text = format!("{}\n", serde_json::to_string_pretty(&json).unwrap_or_default());
-        write_text(&cmd.out.join(format!("{}.json", scenario.name)), &text)?;
-    }
+    exo_report::write_run(&result, &cmd.out, &scenario.output.formats)
+        .map_err(|e| CliError::Simulation(format!("writing the outputs: {e}")))?;
+    let s = &result.summary;
     eprintln!(
-        "exoloop: {} in {:.3} s: tracking RMS {:.3} mrad, {} infeasible steps; outputs in {}",
+        "exoloop: {} in {:.3} s: tracking RMS {:.3} mrad, {} infeasible steps, {} saturated excitations; outputs in {}",
         scenario.name,
-        rec.wall_s,
-        rec.tracking_rms_rad * 1e3,
-        rec.infeasible_steps,
+        s.wall_s,
+        s.tracking_rms_rad() * 1e3,
+        s.infeasible_steps,
+        s.saturated_excitations,
         cmd.out.display()
     );
     Ok(())

@@ -21,7 +21,7 @@
 //!   moved to the right-hand side: `b -= Σ r_i F_passive,i`.
 
 use crate::static_optimization::{SoError, SoProblem};
-use exo_msk::ids::{CoordinateId, MuscleId};
+use exo_msk::ids::{ActuatorId, CoordinateId, MuscleId};
 use exo_msk::model::{Actuator, Model};
 use exo_msk::multibody::{BodyForce, Kinematics, gravity_forces, inverse_dynamics};
 use exo_msk::workspace::{Stage, Workspace};
@@ -59,6 +59,8 @@ pub struct SoVariable {
     pub lower: f64,
     /// Upper bound (`max_control`; `+inf` for reserves).
     pub upper: f64,
+    /// The model actuator whose control this variable is (`None` for a reserve).
+    pub actuator: Option<ActuatorId>,
 }
 
 /// Why a problem cannot be set up.
@@ -81,6 +83,16 @@ pub enum SoAssemblyError {
     /// A bad exponent.
     #[error("activation exponent: expected a finite p > 1, found {0}")]
     Exponent(f64),
+    /// A bound override that is not an interval.
+    #[error("bounds of `{variable}`: expected lower <= upper (lower < +inf, upper > -inf), found [{lower}, {upper}]")]
+    Bounds {
+        /// Variable name.
+        variable: String,
+        /// Lower bound given.
+        lower: f64,
+        /// Upper bound given.
+        upper: f64,
+    },
     /// The workspace has not reached the stage the assembly needs.
     #[error("the workspace is at stage {found:?}, the assembly needs {needed:?} (realize the state first)")]
     Stage {
@@ -157,6 +169,9 @@ pub struct SoAssembly {
     upper: Vec<f64>,
     optimal_force: Vec<f64>,
     passive_force: Vec<f64>,
+    /// Muscle-state variant: per variable F_iso, f_AL, f_V, cos φ and the passive fibre force
+    /// (multiplied out in the loop's order, so that the loop's numbers do not depend on the assembly).
+    muscle_state: Vec<[f64; 5]>,
     zero_mobility: Vec<f64>,
     id: InverseDynamics,
 }
@@ -166,6 +181,18 @@ impl SoAssembly {
     /// path actuators, coordinate actuators; OpenSim removes the others), then the `reserves`;
     /// equations: the unlocked coordinates in tree order; objective `Σ |a_j|^exponent`.
     pub fn new(model: &Model, reserves: &[Reserve], exponent: f64) -> Result<Self, SoAssemblyError> {
+        Self::with_actuators(model, reserves, exponent, &|_| true)
+    }
+
+    /// As [`SoAssembly::new`], with only the force-applying actuators for which `include` is true
+    /// as variables. The closed loop leaves out the actuators a device prescribes (its cables):
+    /// their generalised forces go to `other_mobility` of the assembly instead.
+    pub fn with_actuators(
+        model: &Model,
+        reserves: &[Reserve],
+        exponent: f64,
+        include: &dyn Fn(ActuatorId) -> bool,
+    ) -> Result<Self, SoAssemblyError> {
         if !(exponent > 1.0 && exponent.is_finite()) {
             return Err(SoAssemblyError::Exponent(exponent));
         }
@@ -188,8 +215,9 @@ impl SoAssembly {
                     (SoVariableKind::CoordinateActuator(k), ca.applies_force, ca.min_control, ca.max_control)
                 }
             };
-            if applies {
-                variables.push(SoVariable { name, kind, lower, upper });
+            let id = ActuatorId::from_index(i);
+            if applies && include(id) {
+                variables.push(SoVariable { name, kind, lower, upper, actuator: Some(id) });
             }
         }
         for (r, res) in reserves.iter().enumerate() {
@@ -208,6 +236,7 @@ impl SoAssembly {
                 kind: SoVariableKind::Reserve(r),
                 lower: f64::NEG_INFINITY,
                 upper: f64::INFINITY,
+                actuator: None,
             });
         }
         let (n_eq, n_var) = (free.len(), variables.len());
@@ -222,9 +251,29 @@ impl SoAssembly {
             b: vec![0.0; n_eq],
             optimal_force: vec![0.0; n_var],
             passive_force: vec![0.0; n_var],
+            muscle_state: vec![[0.0; 5]; n_var],
             zero_mobility: vec![0.0; model.nq()],
             id: InverseDynamics::new(model),
         })
+    }
+
+    /// Replaces the bounds of variable `j` (e.g. the loop's activation range instead of the
+    /// muscle's `min_control`/`max_control`).
+    pub fn set_bounds(&mut self, j: usize, lower: f64, upper: f64) -> Result<(), SoAssemblyError> {
+        let n = self.variables.len();
+        let v = self.variables.get_mut(j).ok_or(SoAssemblyError::Length {
+            what: "variable index",
+            expected: n,
+            found: j,
+        })?;
+        if !(lower <= upper && lower < f64::INFINITY && upper > f64::NEG_INFINITY) {
+            return Err(SoAssemblyError::Bounds { variable: v.name.clone(), lower, upper });
+        }
+        v.lower = lower;
+        v.upper = upper;
+        self.lower[j] = lower;
+        self.upper[j] = upper;
+        Ok(())
     }
 
     /// The unlocked coordinates, one equation each, in order.
@@ -265,7 +314,8 @@ impl SoAssembly {
     pub fn passive_forces(&self) -> &[f64] {
         &self.passive_force
     }
-    /// The inverse-dynamics generalised forces of every coordinate at the last assembly.
+    /// The inverse-dynamics generalised forces of every coordinate at the last assembly (gravity
+    /// and the motion; muscles and `other_mobility` apply nothing: `b = τ_ID - other - passive`).
     pub fn inverse_dynamics_forces(&self) -> &[f64] {
         self.id.tau()
     }
@@ -337,7 +387,7 @@ impl SoAssembly {
                     mu.model.inextensible_tendon_active_fiber_force(pw.length_m, pw.speed_m_per_s, 1.0);
             }
         }
-        self.fill(model, ws, udot, other_mobility);
+        self.fill(model, ws, udot, other_mobility, false);
         Ok(())
     }
 
@@ -362,56 +412,64 @@ impl SoAssembly {
                     * s.force_velocity_multiplier
                     * s.cos_pennation_angle;
                 self.passive_force[j] = s.passive_fiber_force_along_tendon_n;
+                self.muscle_state[j] = [
+                    mu.model.params().max_isometric_force_n,
+                    s.active_force_length_multiplier,
+                    s.force_velocity_multiplier,
+                    s.cos_pennation_angle,
+                    s.passive_fiber_force_n,
+                ];
             }
         }
-        self.fill(model, ws, udot, other_mobility);
+        self.fill(model, ws, udot, other_mobility, true);
         Ok(())
     }
 
-    /// Optimal forces of the non-muscle variables, A, and b (after the muscle forces are set).
-    fn fill(&mut self, model: &Model, ws: &Workspace, udot: &[f64], other_mobility: Option<&[f64]>) {
+    /// Optimal forces of the non-muscle variables, A, and b (after the muscle forces are set):
+    /// `b_k = τ_ID,k - other_k - Σ_muscles r F_passive`, with `A_kj = r F_opt,j`; in the
+    /// muscle-state variant the products are taken as `r F_iso f_AL f_V cos φ` and
+    /// `r F_passive,fibre cos φ`, left to right.
+    fn fill(&mut self, model: &Model, ws: &Workspace, udot: &[f64], other_mobility: Option<&[f64]>, state: bool) {
         let nq = model.nq();
         let n = self.variables.len();
-        let mobility = other_mobility.unwrap_or(&self.zero_mobility);
-        let tau = self.id.compute(model, &ws.kin, udot, mobility);
+        let tau = self.id.compute(model, &ws.kin, udot, &self.zero_mobility);
         for (k, &c) in self.free.iter().enumerate() {
-            self.b[k] = tau[c.index()];
-        }
-        for (j, v) in self.variables.iter().enumerate() {
-            match v.kind {
-                SoVariableKind::Muscle(m) => {
-                    let p = model.muscles[m.index()].path.index();
-                    let f = self.optimal_force[j];
-                    let passive = self.passive_force[j];
-                    for (k, &c) in self.free.iter().enumerate() {
+            let mut passive = 0.0;
+            for (j, v) in self.variables.iter().enumerate() {
+                let entry = match v.kind {
+                    SoVariableKind::Muscle(m) => {
+                        let p = model.muscles[m.index()].path.index();
                         let r = ws.moment_arms[p * nq + c.index()];
-                        self.a[k * n + j] = r * f;
-                        self.b[k] -= r * passive;
+                        if state {
+                            let [f0, fl, fv, cos, fp] = self.muscle_state[j];
+                            passive += r * fp * cos;
+                            r * f0 * fl * fv * cos
+                        } else {
+                            passive += r * self.passive_force[j];
+                            r * self.optimal_force[j]
+                        }
                     }
-                }
-                SoVariableKind::PathActuator(pa) => {
-                    let p = model.path_actuators[pa].path.index();
-                    let f = model.path_actuators[pa].optimal_force_n;
-                    self.optimal_force[j] = f;
-                    for (k, &c) in self.free.iter().enumerate() {
-                        self.a[k * n + j] = ws.moment_arms[p * nq + c.index()] * f;
+                    SoVariableKind::PathActuator(pa) => {
+                        let p = model.path_actuators[pa].path.index();
+                        let f = model.path_actuators[pa].optimal_force_n;
+                        self.optimal_force[j] = f;
+                        ws.moment_arms[p * nq + c.index()] * f
                     }
-                }
-                SoVariableKind::CoordinateActuator(ca) => {
-                    let act = &model.coordinate_actuators[ca];
-                    self.optimal_force[j] = act.optimal_force;
-                    for (k, &c) in self.free.iter().enumerate() {
-                        self.a[k * n + j] = if c == act.coordinate { act.optimal_force } else { 0.0 };
+                    SoVariableKind::CoordinateActuator(ca) => {
+                        let act = &model.coordinate_actuators[ca];
+                        self.optimal_force[j] = act.optimal_force;
+                        if c == act.coordinate { act.optimal_force } else { 0.0 }
                     }
-                }
-                SoVariableKind::Reserve(r) => {
-                    let res = self.reserves[r];
-                    self.optimal_force[j] = res.optimal_force;
-                    for (k, &c) in self.free.iter().enumerate() {
-                        self.a[k * n + j] = if c == res.coordinate { res.optimal_force } else { 0.0 };
+                    SoVariableKind::Reserve(r) => {
+                        let res = self.reserves[r];
+                        self.optimal_force[j] = res.optimal_force;
+                        if c == res.coordinate { res.optimal_force } else { 0.0 }
                     }
-                }
+                };
+                self.a[k * n + j] = entry;
             }
+            let other = other_mobility.map_or(0.0, |m| m[c.index()]);
+            self.b[k] = tau[c.index()] - other - passive;
         }
     }
 }

@@ -14,6 +14,9 @@
 //!   [`NoAssistance`], [`ScaledGravityCompensation`] and [`PdAssist`].
 //! - [`allocation`]: the actuator module (eqs. 10-13): moment to cable tensions, with the status
 //!   as data ([`allocate`], [`device_moment`]).
+//! - [`device`]: the [`Device`] seam of the closed loop (a device writes its actuators' controls
+//!   and the generalised force it applies each control step) and [`CableSuit`], the paper's suit
+//!   with any controller.
 //! - [`interaction`]: the cable forces on the straps, split into normal and shear components
 //!   ([`strap_forces`], [`arm_strap_forces`]).
 //!
@@ -24,6 +27,7 @@
 
 pub mod allocation;
 pub mod controller;
+pub mod device;
 pub mod interaction;
 pub mod suit;
 
@@ -32,5 +36,6 @@ pub use controller::{
     ControllerInput, DeviceCommand, DeviceController, GravityCompensation, NoAssistance, PdAssist,
     ScaledGravityCompensation,
 };
+pub use device::{CableSuit, Device, DeviceContext, DeviceOutput};
 pub use interaction::{ArmStrapForces, StrapForces, arm_strap_forces, strap_forces};
 pub use suit::{Cable, CableDesign, CableGeometry, CableMomentArms, DeviceError, Exosuit, ExosuitDesign};

@@ -1,18 +1,20 @@
-//! Writers and readable reports (CSV, .sto, figures, HTML) from the results of the paper's study
-//! (Sambhav et al. 2022, Front. Robot. AI 9:768841, doi:10.3389/frobt.2022.768841).
+//! Writers and readable reports (CSV, .sto, JSON, figures, HTML) from the loop's results: one
+//! writer for a run ([`write_run`], used by `exoloop run` and by the study for each condition) and
+//! the study report ([`write_study`]), laid out from the study's spec (its tables and figures) and
+//! the probes' columns, so any study gets its own report; the paper's (Sambhav et al. 2022, Front.
+//! Robot. AI 9:768841, doi:10.3389/frobt.2022.768841) is one.
 //!
 //! [`write_study`] writes, atomically (`<file>.tmp` then rename), into one directory:
-//! - per condition `<stem>.csv` and `<stem>.sto` (OpenSim Storage, version=1), every column of
-//!   [`exo_sim::results::ConditionResult`];
-//! - `summary.csv`, `peaks.csv`, `summary.md` (the paper's table beside ours);
-//! - figures `fig3_reference`, `fig4_activations_fast`, `fig4_activations_slow`,
-//!   `fig5_moment_metabolics`, `fig6_activation_rms`, `fig7_forces`, each as `.png` and `.svg`;
+//! - per condition the files its scenario's `[output] formats` ask for (`<name>.csv`, `.sto`, `.json`);
+//! - `summary.csv` (the comparison's reductions), `peaks.csv`, `summary.md`;
+//! - every figure of the spec as `.png` and `.svg`;
 //! - `report.html`: one self-contained page (figures embedded as base64 PNG, no network).
 //!
 //! Fonts: DejaVu Sans from the `dejavu` crate, registered with plotters' `ab_glyph` renderer; no
 //! system font library is used.
 
 mod base64;
+mod describe;
 mod figures;
 mod format;
 mod html;
@@ -20,12 +22,12 @@ mod tables;
 
 use std::path::{Path, PathBuf};
 
-use exo_sim::results::StudyResults;
+use exo_sim::study::StudyResults;
 
 pub use base64::encode as base64_encode;
-pub use figures::{FIGURES, FigureFile, render_figures};
+pub use figures::{FigureFile, render_figures};
 pub use html::report_html;
-pub use tables::{peaks_csv, summary_csv, summary_markdown, write_condition_tables};
+pub use tables::{peaks_csv, run_json, study_settings, summary_csv, summary_markdown, write_run};
 
 /// Errors of writing a report.
 #[derive(Debug, thiserror::Error)]
@@ -33,9 +35,6 @@ pub enum ReportError {
     /// A table or text file could not be written.
     #[error(transparent)]
     Osim(#[from] exo_osim::OsimError),
-    /// A condition's columns are malformed.
-    #[error("invalid results: {0}")]
-    Results(#[from] exo_sim::results::ResultsError),
     /// Any other file-system failure.
     #[error("{path}: I/O error while {action}: {source}", path = path.display())]
     Io {
@@ -63,15 +62,12 @@ pub enum ReportError {
     Empty,
 }
 
-/// Write every output of the study into `out_dir` (created if needed) and return the paths
-/// written, in order: per-condition `.csv`/`.sto`, `summary.csv`, `peaks.csv`, `summary.md`,
-/// figures (`.png`, `.svg`), `report.html`.
+/// Writes every output of the study into `out_dir` (created if needed) and returns the paths
+/// written, in order: per-condition files, `summary.csv`, `peaks.csv`, `summary.md`, figures
+/// (`.png`, `.svg`), `report.html`.
 pub fn write_study(results: &StudyResults, out_dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
-    if results.conditions.is_empty() {
+    if results.runs.is_empty() {
         return Err(ReportError::Empty);
-    }
-    for c in &results.conditions {
-        c.validate()?;
     }
     std::fs::create_dir_all(out_dir).map_err(|e| ReportError::Io {
         path: out_dir.to_path_buf(),
@@ -79,17 +75,21 @@ pub fn write_study(results: &StudyResults, out_dir: &Path) -> Result<Vec<PathBuf
         source: e,
     })?;
     let mut written = Vec::new();
-    for c in &results.conditions {
-        written.extend(write_condition_tables(c, out_dir)?);
+    for r in &results.runs {
+        written.extend(write_run(&r.result, out_dir, &r.scenario.output.formats)?);
     }
     let summary = results.summary();
     let peaks = results.peaks();
-    let p = out_dir.join("summary.csv");
-    exo_osim::write_text_atomic(&p, &summary_csv(&summary))?;
-    written.push(p);
-    let p = out_dir.join("peaks.csv");
-    exo_osim::write_text_atomic(&p, &peaks_csv(&peaks))?;
-    written.push(p);
+    if results.spec.comparison.is_some() {
+        let p = out_dir.join("summary.csv");
+        exo_osim::write_text_atomic(&p, &summary_csv(results, &summary))?;
+        written.push(p);
+    }
+    if results.spec.peaks.is_some() {
+        let p = out_dir.join("peaks.csv");
+        exo_osim::write_text_atomic(&p, &peaks_csv(results, &peaks))?;
+        written.push(p);
+    }
     let p = out_dir.join("summary.md");
     exo_osim::write_text_atomic(&p, &summary_markdown(results, &summary, &peaks))?;
     written.push(p);

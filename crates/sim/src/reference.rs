@@ -15,12 +15,17 @@ pub struct RefSample {
     pub qdd: f64,
 }
 
-/// A source of reference motion for one coordinate.
+/// A source of reference motion for one coordinate. The loop calls [`TrajectorySource::reset`]
+/// before a run and then [`TrajectorySource::sample`] at non-decreasing sample times, so a source
+/// may be causal and stateful (e.g. a decoder that reads a recording up to `t_s` only).
 pub trait TrajectorySource: Send {
     /// The reference at time `t_s`.
-    fn sample(&self, t_s: f64) -> RefSample;
-    /// How long the motion lasts, s (the run ends there).
+    fn sample(&mut self, t_s: f64) -> RefSample;
+    /// How long the motion lasts, s (the run ends at the longest reference unless the loop's
+    /// duration is set).
     fn duration_s(&self) -> f64;
+    /// Forget any internal state before a new run.
+    fn reset(&mut self) {}
 }
 
 /// Minimum-jerk motion from `q0` to `q1` over `duration_s` (Flash & Hogan 1985, J Neurosci 5:1688,
@@ -36,8 +41,9 @@ pub struct MinimumJerk {
     pub duration_s: f64,
 }
 
-impl TrajectorySource for MinimumJerk {
-    fn sample(&self, t_s: f64) -> RefSample {
+impl MinimumJerk {
+    /// The reference at `t_s`.
+    pub fn at(&self, t_s: f64) -> RefSample {
         let t = self.duration_s;
         let s = (t_s / t).clamp(0.0, 1.0);
         let d = self.q1 - self.q0;
@@ -50,13 +56,38 @@ impl TrajectorySource for MinimumJerk {
             qdd: if inside { d * (60.0 * s - 180.0 * s2 + 120.0 * s3) / (t * t) } else { 0.0 },
         }
     }
+}
+
+impl TrajectorySource for MinimumJerk {
+    fn sample(&mut self, t_s: f64) -> RefSample {
+        self.at(t_s)
+    }
     fn duration_s(&self) -> f64 {
         self.duration_s
     }
 }
 
-/// A reference read from a motion file, interpolated with a quintic spline (speeds and
-/// accelerations from its derivatives unless given), optionally time-scaled.
+/// A coordinate held at one value (zero speed and acceleration) for `duration_s`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constant {
+    /// The value (rad or m).
+    pub value: f64,
+    /// Duration, s.
+    pub duration_s: f64,
+}
+
+impl TrajectorySource for Constant {
+    fn sample(&mut self, _t_s: f64) -> RefSample {
+        RefSample { q: self.value, qd: 0.0, qdd: 0.0 }
+    }
+    fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+}
+
+/// A reference through sampled values (e.g. a column of a motion file), interpolated with a
+/// quintic spline; speeds and accelerations are the spline's derivatives. Time is shifted so the
+/// run starts at the first sample.
 #[derive(Clone, Debug)]
 pub struct SplineTrajectory {
     q: QuinticSpline,
@@ -75,7 +106,7 @@ impl SplineTrajectory {
 }
 
 impl TrajectorySource for SplineTrajectory {
-    fn sample(&self, t_s: f64) -> RefSample {
+    fn sample(&mut self, t_s: f64) -> RefSample {
         let t = t_s + self.t0_s;
         RefSample { q: self.q.value(t), qd: self.q.derivative(t, 1), qdd: self.q.derivative(t, 2) }
     }
@@ -90,7 +121,7 @@ mod tests {
 
     #[test]
     fn minimum_jerk_matches_the_paper_reference() {
-        let m = MinimumJerk { q0: 0.0, q1: 1.57, duration_s: 1.0 };
+        let mut m = MinimumJerk { q0: 0.0, q1: 1.57, duration_s: 1.0 };
         assert_eq!(m.sample(0.0).q, 0.0);
         assert!((m.sample(1.0).q - 1.57).abs() < 1e-15);
         assert!((m.sample(0.5).q - 0.785).abs() < 1e-12);

@@ -1,0 +1,169 @@
+//! The device seam of the closed loop: anything worn by the human that applies forces during a
+//! control step. The loop calls every [`Device`] once per step, at the sample time `t_k`, with the
+//! measured state and the references; the device writes the controls of the actuators it drives
+//! (held over the step) and says what generalised force it applies, so that the muscle command
+//! generator asks the muscles only for the rest. Implement the trait to plug in your own device;
+//! [`CableSuit`] is the paper's cable exosuit with any [`DeviceController`].
+
+use crate::allocation::CableTensions;
+use crate::controller::{ControllerInput, DeviceController};
+use crate::interaction::strap_forces;
+use crate::suit::{DeviceError, Exosuit};
+use exo_msk::ids::{ActuatorId, CoordinateId};
+use exo_msk::model::Model;
+use exo_msk::workspace::Workspace;
+
+/// What a device sees at the sample time `t_k`.
+pub struct DeviceContext<'a> {
+    /// The model (with the device's actuators installed).
+    pub model: &'a Model,
+    /// The engine workspace at the measured state, position and velocity stages realised
+    /// (body poses, path lengths and moment arms valid).
+    pub ws: &'a Workspace,
+    /// Sample time t_k, s.
+    pub t_s: f64,
+    /// Measured coordinate values, by coordinate index (rad or m).
+    pub q: &'a [f64],
+    /// Measured coordinate speeds (rad/s or m/s).
+    pub u: &'a [f64],
+    /// Reference values by coordinate index; an untracked coordinate's reference is its measured
+    /// value.
+    pub q_ref: &'a [f64],
+    /// Reference speeds (0 for untracked coordinates).
+    pub qd_ref: &'a [f64],
+    /// Reference accelerations (0 for untracked coordinates).
+    pub qdd_ref: &'a [f64],
+}
+
+/// One value a device reports at every step (it becomes a probe, i.e. an output column).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeviceOutput {
+    /// Column name, e.g. `flexor_tension`.
+    pub name: String,
+    /// Unit, e.g. `N`.
+    pub unit: String,
+    /// Display name for reports.
+    pub title: String,
+}
+
+impl DeviceOutput {
+    /// An output from its name, unit and title.
+    pub fn new(name: &str, unit: &str, title: &str) -> Self {
+        Self { name: name.into(), unit: unit.into(), title: title.into() }
+    }
+}
+
+/// A device of the closed loop (implement it to plug in your own).
+pub trait Device: Send {
+    /// A short name for reports and errors.
+    fn name(&self) -> &str;
+    /// The coordinate the device assists, if any: its generalised force about it is reported as
+    /// the device's moment.
+    fn coordinate(&self) -> Option<CoordinateId>;
+    /// The actuators the device drives: the muscle command generator leaves them out of its
+    /// optimisation (their force is prescribed by the device).
+    fn actuators(&self) -> Vec<ActuatorId>;
+    /// The values it reports each step, in the order [`Device::command`] writes them.
+    fn outputs(&self) -> Vec<DeviceOutput>;
+    /// Forget any internal state before a new run.
+    fn reset(&mut self) {}
+    /// Decide the step starting at `ctx.t_s`: write the controls of its actuators into `controls`
+    /// (by actuator index; other slots are left alone), ADD the generalised force it applies over
+    /// the step to `generalized_force` (by coordinate index, N m or N), and write its reported
+    /// values into `outputs` (length = `outputs().len()`).
+    fn command(
+        &mut self,
+        ctx: &DeviceContext,
+        controls: &mut [f64],
+        generalized_force: &mut [f64],
+        outputs: &mut [f64],
+    ) -> Result<(), DeviceError>;
+}
+
+/// The paper's cable exosuit as a loop device (Sambhav et al. 2022, doi:10.3389/frobt.2022.768841,
+/// §2.1.3, eqs. 9-13): the controller's moment from the measured assisted coordinate, turned
+/// into flexor/extensor cable tensions by the actuator module, applied through the cables' path
+/// actuators. A suit that is not worn (`suit: None`, the unassisted condition) applies nothing and
+/// reports zeros, so assisted and unassisted runs have the same outputs.
+///
+/// Outputs: `flexor_tension`, `extensor_tension` (N, T1 and T2), `strap_normal_force`,
+/// `strap_shear_force` (N, the forearm strap force in the forearm frame, x and y).
+pub struct CableSuit {
+    suit: Option<Exosuit>,
+    coordinate: CoordinateId,
+    controller: Box<dyn DeviceController>,
+}
+
+impl CableSuit {
+    /// A worn suit driven by `controller`.
+    pub fn new(suit: Exosuit, controller: Box<dyn DeviceController>) -> Self {
+        Self { coordinate: suit.coordinate, suit: Some(suit), controller }
+    }
+
+    /// A suit that is not worn, reporting zeros about `coordinate`.
+    pub fn not_worn(coordinate: CoordinateId) -> Self {
+        Self { suit: None, coordinate, controller: Box::new(crate::controller::NoAssistance) }
+    }
+
+    /// The installed suit, if worn.
+    pub fn suit(&self) -> Option<&Exosuit> {
+        self.suit.as_ref()
+    }
+}
+
+impl Device for CableSuit {
+    fn name(&self) -> &str {
+        "cable-suit"
+    }
+
+    fn coordinate(&self) -> Option<CoordinateId> {
+        Some(self.coordinate)
+    }
+
+    fn actuators(&self) -> Vec<ActuatorId> {
+        self.suit.as_ref().map_or_else(Vec::new, |s| vec![s.flexor.actuator, s.extensor.actuator])
+    }
+
+    fn outputs(&self) -> Vec<DeviceOutput> {
+        vec![
+            DeviceOutput::new("flexor_tension", "N", "Flexor cable tension"),
+            DeviceOutput::new("extensor_tension", "N", "Extensor cable tension"),
+            DeviceOutput::new("strap_normal_force", "N", "Strap normal force"),
+            DeviceOutput::new("strap_shear_force", "N", "Strap shear force"),
+        ]
+    }
+
+    fn reset(&mut self) {
+        self.controller.reset();
+    }
+
+    fn command(
+        &mut self,
+        ctx: &DeviceContext,
+        controls: &mut [f64],
+        generalized_force: &mut [f64],
+        outputs: &mut [f64],
+    ) -> Result<(), DeviceError> {
+        let Some(suit) = &self.suit else {
+            outputs.iter_mut().for_each(|o| *o = 0.0);
+            return Ok(());
+        };
+        let c = suit.coordinate.index();
+        let input = ControllerInput::new(ctx.t_s, ctx.q[c], ctx.u[c], ctx.q_ref[c], ctx.qd_ref[c], ctx.qdd_ref[c]);
+        let cmd = self.controller.command(&input);
+        let (tensions, _arms) = suit.allocate(ctx.model, &ctx.ws.kin, cmd.moment_n_m);
+        // what the cables apply about every coordinate (the engine's moment arms of the cable paths)
+        for (j, gf) in generalized_force.iter_mut().enumerate() {
+            *gf += tensions.flexor_n * ctx.ws.moment_arm(ctx.model, suit.flexor.path, j)
+                + tensions.extensor_n * ctx.ws.moment_arm(ctx.model, suit.extensor.path, j);
+        }
+        suit.write_controls(&tensions, controls)?;
+        let t = CableTensions { flexor_n: tensions.flexor_n, extensor_n: tensions.extensor_n, ..CableTensions::SLACK };
+        let s = strap_forces(&ctx.ws.kin, suit, &t);
+        outputs[0] = tensions.flexor_n;
+        outputs[1] = tensions.extensor_n;
+        outputs[2] = s.normal_n;
+        outputs[3] = s.shear_n;
+        Ok(())
+    }
+}
