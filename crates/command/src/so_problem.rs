@@ -300,6 +300,14 @@ impl SoAssembly {
     pub fn a(&self) -> &[f64] {
         &self.a
     }
+    /// Lower bounds of the variables.
+    pub fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+    /// Upper bounds of the variables.
+    pub fn upper(&self) -> &[f64] {
+        &self.upper
+    }
     /// b: the generalised forces the variables must produce, per free coordinate.
     pub fn b(&self) -> &[f64] {
         &self.b

@@ -26,10 +26,10 @@ fn shared() -> Option<PathBuf> {
     s
 }
 
-/// arm26 (4.x file) with the shoulder locked at 0 and `kg` in the hand at 0.35 m.
-fn model(shared: &std::path::Path, kg: f64, lock_shoulder: bool) -> Model {
-    let doc = exo_osim::read_model(&shared.join("models/arm26.osim"), &Default::default()).unwrap();
-    let mut m = compile(&doc).unwrap();
+/// arm26 (the embedded model, proven equal to ../shared/models/arm26.osim) with the shoulder
+/// locked at 0 and `kg` in the hand at 0.35 m.
+fn model(kg: f64, lock_shoulder: bool) -> Model {
+    let mut m = compile(&exo_msk::model::arm26_document()).unwrap();
     if lock_shoulder {
         let c = m.names.coordinate("r_shoulder_elev").unwrap();
         m.lock_coordinate(c, Some(0.0));
@@ -164,7 +164,7 @@ fn against_opensim_interior_samples() {
         (5.0, "static_optimization_T1_m5_r035.csv"),
     ] {
         let reference = exo_osim::read_table(&shared.join("reference/opensim").join(file)).unwrap();
-        let m = model(&shared, kg, true);
+        let m = model(kg, true);
         let motion = reference_motion(&m, &reference);
         assert_eq!(motion.n_rows(), reference.rows.len());
         let solved = solve_all(&m, &motion, &[], true);
@@ -195,9 +195,8 @@ fn against_opensim_interior_samples() {
 
 #[test]
 fn kkt_and_clarabel_agree_along_the_motion() {
-    let Some(shared) = shared() else { return };
     for kg in [0.0, 5.0] {
-        let m = model(&shared, kg, true);
+        let m = model(kg, true);
         let motion = min_jerk(&m, 1.0, 1.0);
         let fast = solve_all(&m, &motion, &[], true);
         // clarabel oracle
@@ -221,9 +220,8 @@ fn kkt_and_clarabel_agree_along_the_motion() {
 
 #[test]
 fn two_free_coordinates_kkt() {
-    let Some(shared) = shared() else { return };
     // shoulder free and held still: two equations (six muscles, three of them biarticular)
-    let m = model(&shared, 2.0, false);
+    let m = model(2.0, false);
     let motion = min_jerk(&m, 1.0, 0.3);
     let solved = solve_all(&m, &motion, &[], true);
     let optimal = solved.status.iter().filter(|s| **s == SoStatus::Optimal).count();
@@ -237,9 +235,8 @@ fn two_free_coordinates_kkt() {
 
 #[test]
 fn out_of_reach_target_reports_a_residual_and_reserves_cover_it() {
-    let Some(shared) = shared() else { return };
     // 60 kg in the hand cannot be lifted by arm26's elbow flexors
-    let m = model(&shared, 60.0, true);
+    let m = model(60.0, true);
     let motion = min_jerk(&m, 1.0, 1.0);
     let elbow = m.names.coordinate("r_elbow_flex").unwrap();
     let mut asm = SoAssembly::new(&m, &[], 2.0).unwrap();
@@ -284,8 +281,7 @@ fn out_of_reach_target_reports_a_residual_and_reserves_cover_it() {
 
 #[test]
 fn muscle_state_variant_reproduces_the_muscle_forces() {
-    let Some(shared) = shared() else { return };
-    let m = model(&shared, 2.0, true);
+    let m = model(2.0, true);
     let mut ws = Workspace::new(&m);
     let mut state = State::default_for(&m);
     state.q_mut(&m)[1] = 0.8;

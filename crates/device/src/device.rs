@@ -5,7 +5,7 @@
 //! generator asks the muscles only for the rest. Implement the trait to plug in your own device;
 //! [`CableSuit`] is the paper's cable exosuit with any [`DeviceController`].
 
-use crate::allocation::CableTensions;
+use crate::allocation::{AllocationStatus, CableTensions};
 use crate::controller::{ControllerInput, DeviceController};
 use crate::interaction::strap_forces;
 use crate::suit::{DeviceError, Exosuit};
@@ -53,6 +53,17 @@ impl DeviceOutput {
     }
 }
 
+/// How a device's step went (data, not an error).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DeviceStatus {
+    /// It applies what its controller asked.
+    #[default]
+    Nominal,
+    /// It could not apply what its controller asked (e.g. no cable with a usable moment arm in
+    /// the needed direction, a tension limit, slack): it applies less.
+    Limited,
+}
+
 /// A device of the closed loop (implement it to plug in your own).
 pub trait Device: Send {
     /// A short name for reports and errors.
@@ -70,14 +81,15 @@ pub trait Device: Send {
     /// Decide the step starting at `ctx.t_s`: write the controls of its actuators into `controls`
     /// (by actuator index; other slots are left alone), ADD the generalised force it applies over
     /// the step to `generalized_force` (by coordinate index, N m or N), and write its reported
-    /// values into `outputs` (length = `outputs().len()`).
+    /// values into `outputs` (length = `outputs().len()`). A numerical limit is a status; a
+    /// non-finite command is an error.
     fn command(
         &mut self,
         ctx: &DeviceContext,
         controls: &mut [f64],
         generalized_force: &mut [f64],
         outputs: &mut [f64],
-    ) -> Result<(), DeviceError>;
+    ) -> Result<DeviceStatus, DeviceError>;
 }
 
 /// The paper's cable exosuit as a loop device (Sambhav et al. 2022, doi:10.3389/frobt.2022.768841,
@@ -87,7 +99,9 @@ pub trait Device: Send {
 /// reports zeros, so assisted and unassisted runs have the same outputs.
 ///
 /// Outputs: `flexor_tension`, `extensor_tension` (N, T1 and T2), `strap_normal_force`,
-/// `strap_shear_force` (N, the forearm strap force in the forearm frame, x and y).
+/// `strap_shear_force` (N, the forearm strap force in the forearm frame, x and y). A step whose
+/// moment no cable can apply (moment arm below the minimum) is [`DeviceStatus::Limited`]; a
+/// non-finite controller command stops the run.
 pub struct CableSuit {
     suit: Option<Exosuit>,
     coordinate: CoordinateId,
@@ -143,15 +157,25 @@ impl Device for CableSuit {
         controls: &mut [f64],
         generalized_force: &mut [f64],
         outputs: &mut [f64],
-    ) -> Result<(), DeviceError> {
+    ) -> Result<DeviceStatus, DeviceError> {
         let Some(suit) = &self.suit else {
             outputs.iter_mut().for_each(|o| *o = 0.0);
-            return Ok(());
+            return Ok(DeviceStatus::Nominal);
         };
         let c = suit.coordinate.index();
         let input = ControllerInput::new(ctx.t_s, ctx.q[c], ctx.u[c], ctx.q_ref[c], ctx.qd_ref[c], ctx.qdd_ref[c]);
         let cmd = self.controller.command(&input);
         let (tensions, _arms) = suit.allocate(ctx.model, &ctx.ws.kin, cmd.moment_n_m);
+        let status = match tensions.status {
+            AllocationStatus::NonFinite => {
+                return Err(DeviceError::NonFiniteCommand {
+                    controller: self.controller.name().to_string(),
+                    moment_n_m: cmd.moment_n_m,
+                });
+            }
+            AllocationStatus::ArmTooSmall { .. } => DeviceStatus::Limited,
+            AllocationStatus::Allocated | AllocationStatus::ZeroMoment => DeviceStatus::Nominal,
+        };
         // what the cables apply about every coordinate (the engine's moment arms of the cable paths)
         for (j, gf) in generalized_force.iter_mut().enumerate() {
             *gf += tensions.flexor_n * ctx.ws.moment_arm(ctx.model, suit.flexor.path, j)
@@ -164,6 +188,6 @@ impl Device for CableSuit {
         outputs[1] = tensions.extensor_n;
         outputs[2] = s.normal_n;
         outputs[3] = s.shear_n;
-        Ok(())
+        Ok(status)
     }
 }

@@ -36,6 +36,6 @@ pub use controller::{
     ControllerInput, DeviceCommand, DeviceController, GravityCompensation, NoAssistance, PdAssist,
     ScaledGravityCompensation,
 };
-pub use device::{CableSuit, Device, DeviceContext, DeviceOutput};
+pub use device::{CableSuit, Device, DeviceContext, DeviceOutput, DeviceStatus};
 pub use interaction::{ArmStrapForces, StrapForces, arm_strap_forces, strap_forces};
 pub use suit::{Cable, CableDesign, CableGeometry, CableMomentArms, DeviceError, Exosuit, ExosuitDesign};

@@ -189,6 +189,14 @@ pub enum DeviceError {
         /// What is accepted.
         expected: &'static str,
     },
+    /// A controller asked for a moment that is not a finite number.
+    #[error("controller `{controller}` asked for a device moment of {moment_n_m} N m (expected a finite number)")]
+    NonFiniteCommand {
+        /// The controller's name.
+        controller: String,
+        /// The moment asked for.
+        moment_n_m: f64,
+    },
     /// A controls vector is too short for the cables' actuator slots.
     #[error("controls vector has {found} entries; the exosuit cables need at least {expected}")]
     ControlsTooShort {

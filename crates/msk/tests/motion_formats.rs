@@ -6,12 +6,9 @@ use exo_msk::model::{Model, compile};
 use exo_msk::motion::{DerivativeSource, MotionError, MotionOptions, read_motion};
 use std::path::PathBuf;
 
+/// The embedded arm26 (proven equal to ../shared/models/arm26.osim): these tests need no file.
 fn arm26() -> Option<Model> {
-    let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
-        return None;
-    };
-    let doc = exo_osim::read_model(&shared.join("models/arm26.osim"), &Default::default()).expect("arm26 reads");
-    Some(compile(&doc).expect("arm26 compiles"))
+    Some(compile(&exo_msk::model::arm26_document()).expect("arm26 compiles"))
 }
 
 fn temp(name: &str, text: &str) -> PathBuf {

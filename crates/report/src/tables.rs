@@ -69,6 +69,7 @@ pub fn run_json(result: &RunResult) -> String {
     let _ = writeln!(j, "  \"infeasible_steps\": {},", s.infeasible_steps);
     let _ = writeln!(j, "  \"max_iteration_steps\": {},", s.max_iteration_steps);
     let _ = writeln!(j, "  \"saturated_excitations\": {},", s.saturated_excitations);
+    let _ = writeln!(j, "  \"device_limited_steps\": {},", s.device_limited_steps);
     let _ = writeln!(j, "  \"worst_kkt_relative\": {},", json_number(s.worst_kkt));
     let _ = writeln!(j, "  \"wall_s\": {},", json_number(s.wall_s));
     let _ = writeln!(j, "  \"rhs_evaluations\": {}", s.rhs_evaluations);

@@ -2,14 +2,14 @@
 //! output or plotting. An OpenSim 4.6 implementation of the same loop takes about 12.4 s here.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use exo_sim::study::run_study;
+use exo_sim::study::{Study, run_study};
 
 fn bench(c: &mut Criterion) {
-    let model = exo_msk::Model::from_document(&exo_msk::model::arm26_document()).expect("arm26");
+    let study = Study::paper().expect("the embedded paper study parses");
     let mut group = c.benchmark_group("study_arm26");
     group.sample_size(10);
     group.bench_function("twelve_simulations_one_thread", |b| {
-        b.iter(|| run_study(&model, 1.0 / 120.0, 1, |_| {}).expect("study runs"))
+        b.iter(|| run_study(&study, 1, |_| {}).expect("study runs"))
     });
     group.finish();
 }

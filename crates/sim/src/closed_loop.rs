@@ -32,7 +32,7 @@ use exo_analysis::metabolics::{MetabolicInputs, UmbergerMuscleParams, UmbergerSe
 use exo_command::activation_inversion::{ActivationDynamics, ExcitationSaturation};
 use exo_command::so_problem::{SoAssembly, SoVariableKind};
 use exo_command::{SoStatus, StaticOptimizer, kkt_report};
-use exo_device::{Device, DeviceContext};
+use exo_device::{Device, DeviceContext, DeviceStatus};
 use exo_msk::forward::{EngineSystem, integrator_for};
 use exo_msk::ids::{ActuatorId, CoordinateId, JointId, MuscleId, PathId};
 use exo_msk::integrate::{Merson, MersonSettings};
@@ -233,6 +233,8 @@ pub struct StepRecord {
     pub device_moment: Vec<f64>,
     /// The devices' reported values, device after device, in their `outputs()` order.
     pub device_outputs: Vec<f64>,
+    /// Number of devices that could not apply what their controller asked this step.
+    pub limited_devices: usize,
     /// τ_ID - A by coordinate index: the generalised force the muscles must supply (N m or N).
     pub muscle_moment: Vec<f64>,
     /// The static optimisation's outcome.
@@ -405,14 +407,7 @@ impl ClosedLoop {
             n_out += d.outputs().len();
         }
         let (nq, nm, nb) = (model.nq(), model.n_muscles(), model.bodies.len());
-        let integrator = integrator_for(
-            &model,
-            MersonSettings {
-                accuracy: settings.integrator_accuracy,
-                initial_step_s: h.min(0.01),
-                ..Default::default()
-            },
-        );
+        let integrator = Self::integrator(&model, &settings);
         let record = StepRecord {
             references: vec![RefSample::default(); tracked.len()],
             desired_udot: vec![0.0; nq],
@@ -464,6 +459,14 @@ impl ClosedLoop {
             tracked,
             devices,
         })
+    }
+
+    fn integrator(model: &Model, settings: &LoopSettings) -> Merson {
+        let accuracy = settings.integrator_accuracy;
+        integrator_for(
+            model,
+            MersonSettings { accuracy, initial_step_s: settings.control_step_s.min(0.01), ..Default::default() },
+        )
     }
 
     /// Names the run (the result's name; default: the model's name).
@@ -549,6 +552,12 @@ impl ClosedLoop {
         self.result.take()
     }
 
+    /// The static-optimisation assembly of the last command (the same [`SoAssembly`] OpenSim's
+    /// Static Optimization tool uses, with the devices' actuators left out).
+    pub fn static_optimization(&self) -> &SoAssembly {
+        &self.so
+    }
+
     /// The last step's record.
     pub fn last_step(&self) -> &StepRecord {
         &self.record
@@ -591,6 +600,7 @@ impl ClosedLoop {
         // 3. devices: controls of their actuators and the generalised force they apply
         self.controls.iter_mut().for_each(|x| *x = 0.0);
         self.record.device_force.iter_mut().for_each(|x| *x = 0.0);
+        self.record.limited_devices = 0;
         for (d, dev) in self.devices.iter_mut().enumerate() {
             self.device_gf.iter_mut().for_each(|x| *x = 0.0);
             let ctx = DeviceContext {
@@ -605,8 +615,12 @@ impl ClosedLoop {
             };
             let off = self.device_output_offsets[d];
             let n_out = self.device_output_offsets.get(d + 1).copied().unwrap_or(self.record.device_outputs.len());
-            dev.command(&ctx, &mut self.controls, &mut self.device_gf, &mut self.record.device_outputs[off..n_out])
+            let status = dev
+                .command(&ctx, &mut self.controls, &mut self.device_gf, &mut self.record.device_outputs[off..n_out])
                 .map_err(|e| LoopError::Device { device: dev.name().to_string(), t, message: e.to_string() })?;
+            if status == DeviceStatus::Limited {
+                self.record.limited_devices += 1;
+            }
             self.record.device_moment[d] = dev.coordinate().map_or(0.0, |c| self.device_gf[c.index()]);
             for (a, b) in self.record.device_force.iter_mut().zip(&self.device_gf) {
                 *a += b;
@@ -744,6 +758,9 @@ impl ClosedLoop {
     /// speeds from them, fibre lengths at equilibrium and activations from the static optimisation
     /// at t = 0 (alternated twice so the fibre state and the activations agree).
     pub fn reset(&mut self) -> Result<(), LoopError> {
+        // a run starts from scratch: no step size or cache carried over from a previous run
+        self.integrator = Self::integrator(&self.model, &self.settings);
+        self.ws = Workspace::new(&self.model);
         self.state = State::default_for(&self.model);
         for tr in &mut self.tracked {
             tr.reference.reset();
@@ -868,6 +885,9 @@ impl ClosedLoop {
             _ => s.infeasible_steps += 1,
         }
         s.saturated_excitations += self.record.saturated_excitations;
+        if self.record.limited_devices > 0 {
+            s.device_limited_steps += 1;
+        }
         Ok(())
     }
 

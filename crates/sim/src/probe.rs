@@ -128,7 +128,8 @@ fn group_probe(g: &MuscleGroup) -> Probe {
 ///   2 iteration limit, 3 failed);
 /// - the other groups' mean activations (`biceps_activation`);
 /// - `metabolic_rate_no_basal` (W), `saturated_excitations` (count of muscles whose excitation
-///   hit a limit this step).
+///   hit a limit this step), `device_limited` (count of devices that could not apply what their
+///   controller asked).
 pub fn standard_probes(l: &ProbeLayout) -> Vec<Probe> {
     let model = l.model;
     let nq = model.nq();
@@ -189,5 +190,8 @@ pub fn standard_probes(l: &ProbeLayout) -> Vec<Probe> {
     p.push(Probe::new("saturated_excitations", "count", "Saturated excitations", |c| {
         c.step.saturated_excitations as f64
     }));
+    if !l.devices.is_empty() {
+        p.push(Probe::new("device_limited", "count", "Limited devices", |c| c.step.limited_devices as f64));
+    }
     p
 }

@@ -77,6 +77,9 @@ pub struct RunSummary {
     /// Muscle-steps whose excitation hit 1 or the minimum activation (the target activation was
     /// not reachable within the step).
     pub saturated_excitations: usize,
+    /// Steps in which a device could not apply what its controller asked (e.g. no cable with a
+    /// usable moment arm in the needed direction).
+    pub device_limited_steps: usize,
     /// Worst relative KKT residual (stationarity or primal) over the optimal steps.
     pub worst_kkt: f64,
     /// Wall time of the run, s.

@@ -786,8 +786,34 @@ impl Scenario {
             _ => {}
         }
         if r.loop_.duration_s.is_none() {
-            let lp = self.build(base, Some(model.clone()), file)?;
-            r.loop_.duration_s = Some(lp.duration_s());
+            let mut longest: f64 = 0.0;
+            for (i, t) in self.reference.iter().enumerate() {
+                let d = match &t.motion {
+                    Motion::MinimumJerk { duration_s, .. } | Motion::Constant { duration_s, .. } => *duration_s,
+                    Motion::File { file: f, .. } => {
+                        let key = if self.reference.len() > 1 {
+                            format!("reference[{i}].file")
+                        } else {
+                            "reference.file".into()
+                        };
+                        let f = f.clone().ok_or_else(|| ScenarioError::Value {
+                            file: file.into(),
+                            key: key.clone(),
+                            message: "required when kind = \"file\"".into(),
+                        })?;
+                        let path = if f.is_absolute() { f } else { base.join(f) };
+                        let table = exo_osim::read_table(&path).map_err(|e| ScenarioError::Value {
+                            file: file.into(),
+                            key: key.clone(),
+                            message: e.to_string(),
+                        })?;
+                        let t = table.column_values("time").unwrap_or_default();
+                        t.last().copied().unwrap_or(0.0) - t.first().copied().unwrap_or(0.0)
+                    }
+                };
+                longest = longest.max(d);
+            }
+            r.loop_.duration_s = Some(longest);
         }
         Ok(r)
     }
@@ -805,14 +831,17 @@ impl Scenario {
             let c = model.names.coordinate(name).ok_or_else(|| {
                 value(
                     &format!("model.lock.{name}"),
-                    format!("no such coordinate (the model has: {})", model.names.coordinates.join(", ")),
+                    format!("no coordinate `{name}` (the model has: {})", model.names.coordinates.join(", ")),
                 )
             })?;
             model.lock_coordinate(c, Some(*v));
         }
         if self.model.load_kg > 0.0 {
             let b = model.names.body(&self.model.load_body).ok_or_else(|| {
-                value("model.load_body", format!("no such body (the model has: {})", model.names.bodies.join(", ")))
+                value(
+                    "model.load_body",
+                    format!("no body `{}` (the model has: {})", self.model.load_body, model.names.bodies.join(", ")),
+                )
             })?;
             model.add_point_mass(b, self.model.load_kg, Vector3::from(self.model.load_location_m));
         }
@@ -821,7 +850,7 @@ impl Scenario {
             model.names.coordinate(&s.coordinate).ok_or_else(|| {
                 value(
                     "suit.coordinate",
-                    format!("no such coordinate (the model has: {})", model.names.coordinates.join(", ")),
+                    format!("no coordinate `{}` (the model has: {})", s.coordinate, model.names.coordinates.join(", ")),
                 )
             })
         };
@@ -868,7 +897,7 @@ impl Scenario {
             let coord = model.names.coordinate(&r.coordinate).ok_or_else(|| {
                 value(
                     &key("coordinate"),
-                    format!("no such coordinate (the model has: {})", model.names.coordinates.join(", ")),
+                    format!("no coordinate `{}` (the model has: {})", r.coordinate, model.names.coordinates.join(", ")),
                 )
             })?;
             let source: Box<dyn TrajectorySource> = match &r.motion {
@@ -935,7 +964,7 @@ impl Scenario {
             Some(j) => Some(model.names.joint(j).ok_or_else(|| {
                 value(
                     "analysis.reaction_joint",
-                    format!("no such joint (the model has: {})", model.names.joints.join(", ")),
+                    format!("no joint `{j}` (the model has: {})", model.names.joints.join(", ")),
                 )
             })?),
             None => tracked.first().map(|t| model.coordinates[t.coordinate.index()].joint),

@@ -542,7 +542,7 @@ impl Study {
 pub struct ConditionRun {
     /// The condition.
     pub spec: ConditionSpec,
-    /// Its scenario.
+    /// Its scenario, resolved (every default filled in).
     pub scenario: Scenario,
     /// Its result.
     pub result: RunResult,
@@ -806,21 +806,29 @@ where
         message: format!("--jobs: {e}"),
     })?;
     let start = std::time::Instant::now();
-    let results: Vec<Result<RunResult, StudyError>> = pool.install(|| {
+    let results: Vec<Result<(Scenario, RunResult), StudyError>> = pool.install(|| {
         study
             .scenarios
             .par_iter()
             .zip(&study.spec.conditions)
             .map(|(s, c)| {
                 let where_ = format!("{}: condition `{}`", study.file, c.name);
-                let model = models.get(&s.model.source).cloned();
-                let r = s.build(&study.base_dir, model, &where_).map_err(StudyError::from).and_then(|mut lp| {
-                    lp.run().map_err(|e| StudyError::Run {
-                        file: study.file.clone(),
-                        condition: c.name.clone(),
-                        message: e.to_string(),
+                let model = models.get(&s.model.source);
+                let r = s
+                    .resolve(&study.base_dir, model, &where_)
+                    .and_then(|resolved| {
+                        let lp = resolved.build(&study.base_dir, model.cloned(), &where_)?;
+                        Ok((resolved, lp))
                     })
-                });
+                    .map_err(StudyError::from)
+                    .and_then(|(resolved, mut lp)| {
+                        let result = lp.run().map_err(|e| StudyError::Run {
+                            file: study.file.clone(),
+                            condition: c.name.clone(),
+                            message: e.to_string(),
+                        })?;
+                        Ok((resolved, result))
+                    });
                 progress(&c.name);
                 r
             })
@@ -828,8 +836,9 @@ where
     });
     let simulation_wall_s = start.elapsed().as_secs_f64();
     let mut runs = Vec::with_capacity(results.len());
-    for ((r, s), c) in results.into_iter().zip(&study.scenarios).zip(&study.spec.conditions) {
-        runs.push(ConditionRun { spec: c.clone(), scenario: s.clone(), result: r? });
+    for (r, c) in results.into_iter().zip(&study.spec.conditions) {
+        let (scenario, result) = r?;
+        runs.push(ConditionRun { spec: c.clone(), scenario, result });
     }
     Ok(StudyResults { spec: study.spec.clone(), runs, simulation_wall_s, jobs: pool.current_num_threads() })
 }

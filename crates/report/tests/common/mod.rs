@@ -10,7 +10,8 @@
 
 use std::path::PathBuf;
 
-use exo_sim::results::{ConditionKey, ConditionResult, StudyResults, required_columns};
+use exo_sim::results::{Column, RunResult};
+use exo_sim::study::{ConditionRun, Study, StudyResults, level_text};
 
 pub const MUSCLES: [&str; 6] = ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"];
 
@@ -23,17 +24,48 @@ pub fn min_jerk(t: f64, t_end: f64) -> (f64, f64, f64) {
     (q, qd, qdd)
 }
 
+/// The paper study's columns (names and units), as the loop records them.
+pub fn columns() -> Vec<Column> {
+    let mut v: Vec<(String, &str)> = vec![
+        ("time".into(), "s"),
+        ("q_ref".into(), "rad"),
+        ("r_elbow_flex".into(), "rad"),
+        ("r_elbow_flex_speed".into(), "rad/s"),
+    ];
+    v.extend(MUSCLES.iter().map(|m| (format!("{m}_activation"), "")));
+    v.extend(MUSCLES.iter().map(|m| (format!("{m}_excitation"), "")));
+    for (n, u) in [
+        ("flexor_activation", ""),
+        ("muscle_moment", "N·m"),
+        ("device_moment", "N·m"),
+        ("joint_reaction_force", "N"),
+        ("flexor_tension", "N"),
+        ("extensor_tension", "N"),
+        ("strap_normal_force", "N"),
+        ("strap_shear_force", "N"),
+        ("metabolic_rate", "W"),
+        ("so_status", "code"),
+        ("biceps_activation", ""),
+        ("metabolic_rate_no_basal", "W"),
+    ] {
+        v.push((n.into(), u));
+    }
+    // the probes' titles of the measures the tables name
+    let title = |n: &str| match n {
+        "flexor_activation" => "Flexor activation".to_string(),
+        "muscle_moment" => "Joint (muscle) moment".to_string(),
+        "joint_reaction_force" => "Joint reaction force".to_string(),
+        "metabolic_rate" => "Metabolic rate".to_string(),
+        other => other.to_string(),
+    };
+    v.into_iter().map(|(name, unit)| Column { title: title(&name), name, unit: unit.into() }).collect()
+}
+
 /// One synthetic condition sampled every `h` seconds.
-pub fn synthetic_condition(key: ConditionKey, h: f64) -> ConditionResult {
-    let t_end = key.speed.duration_s();
+pub fn synthetic_run(name: &str, t_end: f64, load: f64, assisted: bool, h: f64) -> RunResult {
     let n = (t_end / h).round() as usize + 1;
-    let muscles: Vec<String> = MUSCLES.iter().map(|s| s.to_string()).collect();
-    let mut c = ConditionResult::new(key, muscles.clone(), n);
-    // the two optional columns, after the required ones
-    c.columns.push(("biceps_activation".into(), Vec::with_capacity(n)));
-    c.columns.push(("metabolic_rate_no_basal".into(), Vec::with_capacity(n)));
+    let mut c = RunResult::new(name, columns(), n).unwrap();
     let (m, lc, ll, g) = (1.53, 0.18, 0.35, 9.80665);
-    let load = key.load_kg;
     let inertia = 0.02 + 1.53 * lc * lc + load * ll * ll;
     let mut err2 = 0.0;
     let mut err_max: f64 = 0.0;
@@ -42,19 +74,19 @@ pub fn synthetic_condition(key: ConditionKey, h: f64) -> ConditionResult {
         let t = k as f64 * h;
         let (qr, qdr, qddr) = min_jerk(t, t_end);
         let s = t / t_end;
-        let e = 4e-4 * (std::f64::consts::PI * s).sin() * if key.assisted { 1.3 } else { 1.0 };
+        let e = 4e-4 * (std::f64::consts::PI * s).sin() * if assisted { 1.3 } else { 1.0 };
         let q = qr - e;
         let qd = qdr - 4e-4 * std::f64::consts::PI / t_end * (std::f64::consts::PI * s).cos();
         err2 += e * e;
         err_max = err_max.max(e.abs());
         let gravity = (m * g * lc + load * g * ll) * q.sin();
         let tau_id = inertia * qddr + gravity;
-        let device = if key.assisted { gravity * 0.97 } else { 0.0 };
+        let device = if assisted { gravity * 0.97 } else { 0.0 };
         let tau_m = tau_id - device;
         let flex = (0.01 + tau_m.max(0.0) / 55.0).min(1.0);
         let ext = (0.01 + (-tau_m).max(0.0) / 70.0).min(1.0);
         let r1 = 0.030 + 0.094 * q / 1.57;
-        let t1 = if key.assisted { device.max(0.0) / r1 } else { 0.0 };
+        let t1 = if assisted { device.max(0.0) / r1 } else { 0.0 };
         let phi = 0.07 + 0.75 * q / 1.57;
         let normal = t1 * phi.sin();
         let shear = t1 * phi.cos();
@@ -74,30 +106,44 @@ pub fn synthetic_condition(key: ConditionKey, h: f64) -> ConditionResult {
         row.extend(&excs);
         row.extend([flex_mean, tau_m, device, jrf, t1, 0.0, normal, shear, metab, status]);
         row.extend([(acts[3] + acts[4]) / 2.0, metab - basal]);
-        c.push_sample(&row).expect("synthetic row width");
+        c.push_row(&row).expect("synthetic row width");
     }
-    c.tracking_rms_rad = (err2 / n as f64).sqrt();
-    c.tracking_max_rad = err_max;
-    c.infeasible_steps = infeasible;
-    c.wall_s = 0.002 * t_end;
-    debug_assert_eq!(c.columns.len(), required_columns(&muscles).len() + 2);
+    let s = &mut c.summary;
+    s.tracking = vec![exo_sim::results::TrackingError {
+        coordinate: "r_elbow_flex".into(),
+        rms: (err2 / n as f64).sqrt(),
+        max: err_max,
+    }];
+    s.samples = n;
+    s.infeasible_steps = infeasible;
+    s.wall_s = 0.002 * t_end;
     c
 }
 
-/// The 12 synthetic conditions.
+/// The 12 synthetic conditions with the paper study's spec (tables and figures) and scenarios.
 pub fn synthetic_study() -> StudyResults {
     let h = 1.0 / 120.0;
-    let conditions: Vec<ConditionResult> =
-        ConditionKey::study().into_iter().map(|k| synthetic_condition(k, h)).collect();
+    let study = Study::paper().unwrap();
+    let arm26 = exo_msk::Model::from_document(&exo_msk::model::arm26_document()).unwrap();
+    let runs: Vec<ConditionRun> = study
+        .spec
+        .conditions
+        .iter()
+        .zip(&study.scenarios)
+        .map(|(c, s)| {
+            let level = |f: &str| c.factors.get(f).map(level_text).unwrap_or_default();
+            let t_end = if level("speed") == "fast" { 1.0 } else { 2.0 };
+            let load: f64 = level("load_kg").parse().unwrap();
+            let assisted = level("assistance") == "assisted";
+            let scenario = s.resolve(std::path::Path::new("."), Some(&arm26), "synthetic").unwrap();
+            ConditionRun { spec: c.clone(), scenario, result: synthetic_run(&c.name, t_end, load, assisted, h) }
+        })
+        .collect();
     StudyResults {
-        simulation_wall_s: conditions.iter().map(|c| c.wall_s).sum(),
-        conditions,
-        control_step_s: h,
+        simulation_wall_s: runs.iter().map(|c| c.result.summary.wall_s).sum(),
+        spec: study.spec,
+        runs,
         jobs: 2,
-        settings: vec![
-            ("data".into(), "SYNTHETIC test data for the report writers (not simulation output)".into()),
-            ("kp, kv".into(), "900 s^-2, 60 s^-1".into()),
-        ],
     }
 }
 
