@@ -54,8 +54,9 @@ pub fn run_study_cmd(cmd: StudyCmd) -> CliResult<()> {
     }
     .map_err(|e| CliError::Input(e.to_string()))?;
     if let Some(h) = cmd.control_step {
-        if !(h > 0.0 && h <= 0.1) {
-            return Err(CliError::Input(format!("--control-step: expected 0 < h <= 0.1 s, found {h}")));
+        let settings = exo_sim::LoopSettings { control_step_s: h, ..Default::default() };
+        if let Err((_, message)) = settings.validate() {
+            return Err(CliError::Input(format!("--control-step {h}: {message}")));
         }
         study
             .set_everywhere("loop.control_step_s", toml::Value::Float(h))

@@ -8,8 +8,7 @@ const EXO: &str = env!("CARGO_BIN_EXE_exoloop");
 const MUSCLES: [&str; 6] = ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"];
 
 fn shared() -> Option<PathBuf> {
-    let s = exo_osim::shared_or_skip(module_path!());
-    s
+    exo_osim::shared_or_skip(module_path!())
 }
 
 fn dir() -> PathBuf {

@@ -22,8 +22,7 @@ const Q_END: f64 = 1.5708;
 const MUSCLES: [&str; 6] = ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"];
 
 fn shared() -> Option<PathBuf> {
-    let s = exo_osim::shared_or_skip(module_path!());
-    s
+    exo_osim::shared_or_skip(module_path!())
 }
 
 /// arm26 (the embedded model, proven equal to ../shared/models/arm26.osim) with the shoulder

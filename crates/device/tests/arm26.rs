@@ -11,9 +11,7 @@ use exo_msk::multibody::{BodyForce, generalized_forces};
 use exo_msk::path::{PathWorkspace, WrapCache, apply_path_tension, update_path_geometry};
 
 fn arm26_models() -> Option<Vec<(String, Model)>> {
-    let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
-        return None;
-    };
+    let shared = exo_osim::shared_or_skip(module_path!())?;
     let mut out = Vec::new();
     for file in ["arm26.osim", "arm26_v20303.osim"] {
         let path = shared.join("models").join(file);

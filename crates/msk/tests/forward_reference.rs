@@ -11,8 +11,7 @@ use exo_msk::workspace::{Workspace, equilibrate_muscles, realize_dynamics, reali
 use std::path::PathBuf;
 
 fn shared() -> Option<PathBuf> {
-    let s = exo_osim::shared_or_skip(module_path!());
-    s
+    exo_osim::shared_or_skip(module_path!())
 }
 
 fn load(source: &str, shared: &std::path::Path) -> Model {

@@ -172,9 +172,7 @@ fn arm26_equilibrium_matches_opensim() {
 }
 
 fn reference(name: &str) -> Option<Table> {
-    let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
-        return None;
-    };
+    let shared = exo_osim::shared_or_skip(module_path!())?;
     let path = shared.join("reference/opensim").join(name);
     if !path.is_file() {
         exo_osim::skip_or_fail(module_path!(), &format!("{} not found", path.display()));

@@ -25,8 +25,7 @@ use std::path::PathBuf;
 type V3 = Vector3<f64>;
 
 fn shared() -> Option<PathBuf> {
-    let d = exo_osim::shared_or_skip(module_path!());
-    d
+    exo_osim::shared_or_skip(module_path!())
 }
 
 fn function(f: &FunctionDoc) -> Function {

@@ -4,9 +4,7 @@
 use exo_osim::*;
 
 fn load(name: &str) -> Option<ModelDocument> {
-    let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
-        return None;
-    };
+    let shared = exo_osim::shared_or_skip(module_path!())?;
     let path = shared.join("models").join(name);
     Some(read_model(&path, &ReadOptions { strict: true }).unwrap_or_else(|e| panic!("{e}")))
 }

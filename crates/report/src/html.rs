@@ -81,10 +81,10 @@ fn group_row(results: &StudyResults, group: &GroupKey) -> String {
 fn rms_table(results: &StudyResults, rows: &[ReductionRow], with_ref: bool, h: &mut String) {
     let Some(c) = &results.spec.comparison else { return };
     let label = c.reference.as_ref().map(|r| r.label.clone()).filter(|_| with_ref);
-    let _ = write!(
+    let _ = writeln!(
         h,
         "<table><thead><tr>{}<th>measure</th><th class=\"n\">{} RMS</th><th class=\"n\">{} RMS</th>\
-         <th class=\"n\">reduction %</th>{}</tr></thead><tbody>\n",
+         <th class=\"n\">reduction %</th>{}</tr></thead><tbody>",
         group_head(results, rows.first().map(|r| &r.group)),
         esc(&c.baseline),
         esc(&c.treatment),

@@ -92,6 +92,40 @@ impl Default for LoopSettings {
     }
 }
 
+impl LoopSettings {
+    /// The one check of the loop's settings (the scenario reader and the CLI call it too): the
+    /// offending key and what is allowed.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        let h = self.control_step_s;
+        if !(h > 0.0 && h.is_finite() && h <= 0.1) {
+            return Err(("control_step_s", format!("expected 0 < h <= 0.1 s, found {h}")));
+        }
+        for (key, v) in [("kp", self.kp), ("kv", self.kv)] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err((key, format!("expected a gain >= 0, found {v}")));
+            }
+        }
+        if !(self.min_activation >= 0.0 && self.min_activation < self.max_activation && self.max_activation <= 1.0) {
+            return Err((
+                "min_activation",
+                format!("expected 0 <= min < max <= 1, found [{}, {}]", self.min_activation, self.max_activation),
+            ));
+        }
+        if !(self.integrator_accuracy > 0.0 && self.integrator_accuracy < 1.0) {
+            return Err((
+                "integrator_accuracy",
+                format!("expected a value in (0, 1), found {}", self.integrator_accuracy),
+            ));
+        }
+        if let Some(d) = self.duration_s {
+            if !(d > 0.0 && d.is_finite()) {
+                return Err(("duration_s", format!("expected a time > 0 s, found {d}")));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Why a loop could not be built or run.
 #[derive(Debug, thiserror::Error)]
 pub enum LoopError {
@@ -307,36 +341,7 @@ impl ClosedLoop {
         tracked: Vec<Tracked>,
         devices: Vec<Box<dyn Device>>,
     ) -> Result<Self, LoopError> {
-        let h = settings.control_step_s;
-        if !(h > 0.0 && h.is_finite() && h <= 0.1) {
-            return Err(LoopError::Setting {
-                key: "control_step_s",
-                message: format!("expected 0 < h <= 0.1 s, found {h}"),
-            });
-        }
-        if !(settings.integrator_accuracy > 0.0 && settings.integrator_accuracy < 1.0) {
-            return Err(LoopError::Setting {
-                key: "integrator_accuracy",
-                message: format!("expected a value in (0, 1), found {}", settings.integrator_accuracy),
-            });
-        }
-        if !(settings.min_activation >= 0.0
-            && settings.min_activation < settings.max_activation
-            && settings.max_activation <= 1.0)
-        {
-            return Err(LoopError::Setting {
-                key: "min_activation",
-                message: format!(
-                    "expected 0 <= min < max <= 1, found [{}, {}]",
-                    settings.min_activation, settings.max_activation
-                ),
-            });
-        }
-        if let Some(d) = settings.duration_s {
-            if !(d > 0.0 && d.is_finite()) {
-                return Err(LoopError::Setting { key: "duration_s", message: format!("expected > 0 s, found {d}") });
-            }
-        }
+        settings.validate().map_err(|(key, message)| LoopError::Setting { key, message })?;
         let cname = |c: CoordinateId| model.coordinates[c.index()].name.clone();
         for (i, t) in tracked.iter().enumerate() {
             if t.coordinate.index() >= model.nq() {

@@ -630,32 +630,8 @@ impl Scenario {
                 }
             }
         }
-        let l = &self.loop_;
-        if !(positive(l.control_step_s) && l.control_step_s <= 0.1) {
-            return bad("loop.control_step_s", format!("expected 0 < h <= 0.1 s, found {}", l.control_step_s));
-        }
-        if !(l.kp >= 0.0 && l.kp.is_finite()) {
-            return bad("loop.kp", format!("expected a gain >= 0, found {}", l.kp));
-        }
-        if !(l.kv >= 0.0 && l.kv.is_finite()) {
-            return bad("loop.kv", format!("expected a gain >= 0, found {}", l.kv));
-        }
-        if !(l.min_activation >= 0.0 && l.min_activation < l.max_activation && l.max_activation <= 1.0) {
-            return bad(
-                "loop.min_activation",
-                format!("expected 0 <= min < max <= 1, found [{}, {}]", l.min_activation, l.max_activation),
-            );
-        }
-        if !(l.integrator_accuracy > 0.0 && l.integrator_accuracy < 1.0) {
-            return bad(
-                "loop.integrator_accuracy",
-                format!("expected a value in (0, 1), found {}", l.integrator_accuracy),
-            );
-        }
-        if let Some(d) = l.duration_s {
-            if !positive(d) {
-                return bad("loop.duration_s", format!("expected a time > 0 s, found {d}"));
-            }
+        if let Err((key, message)) = self.loop_settings().validate() {
+            return bad(&format!("loop.{key}"), message);
         }
         if let Some(groups) = &self.group {
             for (i, g) in groups.iter().enumerate() {
@@ -879,17 +855,7 @@ impl Scenario {
         } else {
             CableSuit::not_worn(suit_coordinate()?)
         };
-        let settings = LoopSettings {
-            kp: self.loop_.kp,
-            kv: self.loop_.kv,
-            control_step_s: self.loop_.control_step_s,
-            min_activation: self.loop_.min_activation,
-            max_activation: self.loop_.max_activation,
-            activation_inversion: self.loop_.activation_inversion,
-            integrator_accuracy: self.loop_.integrator_accuracy,
-            duration_s: self.loop_.duration_s,
-            ..LoopSettings::default()
-        };
+        let settings = self.loop_settings();
         let many = self.reference.len() > 1;
         let mut tracked = Vec::with_capacity(self.reference.len());
         for (i, r) in self.reference.iter().enumerate() {
@@ -973,6 +939,21 @@ impl Scenario {
         let lp = ClosedLoop::new(model, settings, tracked, devices)
             .map_err(|source| ScenarioError::Loop { file: file.into(), source })?;
         Ok(lp.with_name(&self.name).with_groups(groups).with_reaction_joint(reaction_joint))
+    }
+
+    /// The loop's settings from `[loop]`.
+    pub fn loop_settings(&self) -> LoopSettings {
+        LoopSettings {
+            kp: self.loop_.kp,
+            kv: self.loop_.kv,
+            control_step_s: self.loop_.control_step_s,
+            min_activation: self.loop_.min_activation,
+            max_activation: self.loop_.max_activation,
+            activation_inversion: self.loop_.activation_inversion,
+            integrator_accuracy: self.loop_.integrator_accuracy,
+            duration_s: self.loop_.duration_s,
+            ..LoopSettings::default()
+        }
     }
 
     fn controller(&self, model_load_kg: f64) -> Box<dyn DeviceController> {

@@ -634,9 +634,7 @@ mod tests {
 
     /// arm26 read from ../shared (the builtin copy lives in builtin.rs and has its own tests).
     fn arm26_doc() -> Option<ModelDocument> {
-        let Some(shared) = exo_osim::shared_or_skip(module_path!()) else {
-            return None;
-        };
+        let shared = exo_osim::shared_or_skip(module_path!())?;
         let path = shared.join("models").join("arm26.osim");
         Some(exo_osim::read_model(&path, &exo_osim::ReadOptions { strict: true }).expect("arm26.osim reads"))
     }

@@ -111,10 +111,10 @@ fn muscle_sets(r: &StudyResults, sets: &[MuscleSet]) -> Vec<Vec<String>> {
         .map(|s| {
             if let Some(m) = &s.muscles {
                 Some(m.clone())
-            } else if let Some(g) = &s.group {
-                Some(groups.iter().find(|x| &x.name == g).map(|x| x.muscles.clone()).unwrap_or_default())
             } else {
-                None
+                s.group
+                    .as_ref()
+                    .map(|g| groups.iter().find(|x| &x.name == g).map(|x| x.muscles.clone()).unwrap_or_default())
             }
         })
         .collect();
