@@ -11,6 +11,6 @@ pub mod static_optimization;
 
 pub use activation_inversion::{ActivationDynamics, ActivationError, ExcitationCommand, ExcitationSaturation};
 pub use static_optimization::{
-    DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, KktReport, SoError, SoOutcome, SoProblem, SoStatus, SolverChoice,
-    StaticOptimizer, kkt_report,
+    DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, KktMaxima, KktReport, SoError, SoOutcome, SoProblem, SoStatus,
+    SolverChoice, StaticOptimizer, kkt_maxima, kkt_report,
 };

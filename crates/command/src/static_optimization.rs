@@ -1218,11 +1218,57 @@ pub struct KktReport {
     pub max_complementarity: f64,
 }
 
+/// The maxima of a [`KktReport`] without its per-variable vectors (allocates nothing: for use at
+/// every step of a loop).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct KktMaxima {
+    /// max of the per-variable stationarity residuals.
+    pub max_stationarity: f64,
+    /// max_i stationarity_i / (|∇f_i| + |(Aᵀλ)_i|).
+    pub max_stationarity_relative: f64,
+    /// max_k |b_k - (A x)_k|.
+    pub max_primal_residual: f64,
+    /// max_k |b_k - (A x)_k| / (|b_k| + Σ_i |A_ki x_i|).
+    pub max_primal_residual_relative: f64,
+    /// max_i of the bound violations.
+    pub max_bound_violation: f64,
+    /// max_i of the complementarity products.
+    pub max_complementarity: f64,
+}
+
+/// KKT maxima of (x, λ) for `problem` (see [`KktReport`]; allocates nothing).
+pub fn kkt_maxima(problem: &SoProblem, x: &[f64], lambda: &[f64]) -> KktMaxima {
+    kkt_core(problem, x, lambda, |_, _| {}, |_, _| {})
+}
+
 /// KKT measures of (x, λ) for `problem` (allocates the per-variable vectors; for tests and checks).
 pub fn kkt_report(problem: &SoProblem, x: &[f64], lambda: &[f64]) -> KktReport {
+    let mut stationarity = vec![0.0; problem.n_var];
+    let mut primal_residual = vec![0.0; problem.n_eq];
+    let m = kkt_core(problem, x, lambda, |i, v| stationarity[i] = v, |k, v| primal_residual[k] = v);
+    KktReport {
+        stationarity,
+        max_stationarity: m.max_stationarity,
+        max_stationarity_relative: m.max_stationarity_relative,
+        primal_residual,
+        max_primal_residual: m.max_primal_residual,
+        max_primal_residual_relative: m.max_primal_residual_relative,
+        max_bound_violation: m.max_bound_violation,
+        max_complementarity: m.max_complementarity,
+    }
+}
+
+/// The KKT measures, handing each variable's stationarity and each equality's residual to the
+/// callbacks.
+fn kkt_core(
+    problem: &SoProblem,
+    x: &[f64],
+    lambda: &[f64],
+    mut stationarity: impl FnMut(usize, f64),
+    mut primal: impl FnMut(usize, f64),
+) -> KktMaxima {
     let (n_eq, n_var) = (problem.n_eq, problem.n_var);
     let n = n_var.min(x.len());
-    let mut stationarity = vec![0.0; n_var];
     let (mut max_st, mut max_st_rel, mut max_bv, mut max_comp) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for i in 0..n {
         let grad_f = grad_of(x[i], problem, i);
@@ -1236,7 +1282,7 @@ pub fn kkt_report(problem: &SoProblem, x: &[f64], lambda: &[f64]) -> KktReport {
         } else {
             g.abs()
         };
-        stationarity[i] = st;
+        stationarity(i, st);
         max_st = max_st.max(st);
         let denom = grad_f.abs() + atl.abs();
         if denom > 0.0 {
@@ -1252,24 +1298,21 @@ pub fn kkt_report(problem: &SoProblem, x: &[f64], lambda: &[f64]) -> KktReport {
         }
         max_comp = max_comp.max(comp);
     }
-    let mut primal_residual = vec![0.0; n_eq];
     let (mut max_pr, mut max_pr_rel) = (0.0f64, 0.0f64);
     for k in 0..n_eq {
         let row = problem.a_row(k);
         let ax: f64 = (0..n).map(|i| row[i] * x[i]).sum();
         let scale: f64 = problem.b[k].abs() + (0..n).map(|i| (row[i] * x[i]).abs()).sum::<f64>();
         let r = problem.b[k] - ax;
-        primal_residual[k] = r;
+        primal(k, r);
         max_pr = max_pr.max(r.abs());
         if scale > 0.0 {
             max_pr_rel = max_pr_rel.max(r.abs() / scale);
         }
     }
-    KktReport {
-        stationarity,
+    KktMaxima {
         max_stationarity: max_st,
         max_stationarity_relative: max_st_rel,
-        primal_residual,
         max_primal_residual: max_pr,
         max_primal_residual_relative: max_pr_rel,
         max_bound_violation: max_bv,

@@ -31,7 +31,7 @@ use exo_analysis::joint_reaction::{JointReaction, ReactionScratch, joint_reactio
 use exo_analysis::metabolics::{MetabolicInputs, UmbergerMuscleParams, UmbergerSettings, basal_rate_w, muscle_rates};
 use exo_command::activation_inversion::{ActivationDynamics, ExcitationSaturation};
 use exo_command::so_problem::{SoAssembly, SoVariableKind};
-use exo_command::{SoStatus, StaticOptimizer, kkt_report};
+use exo_command::{SoStatus, StaticOptimizer, kkt_maxima};
 use exo_device::{Device, DeviceContext, DeviceStatus};
 use exo_msk::forward::{EngineSystem, integrator_for};
 use exo_msk::ids::{ActuatorId, CoordinateId, JointId, MuscleId, PathId};
@@ -660,7 +660,7 @@ impl ClosedLoop {
             SoStatus::InvalidOutputLength { .. } => SoStepStatus::Failed,
         };
         self.record.kkt_relative = if self.record.so_status == SoStepStatus::Optimal {
-            let k = kkt_report(&problem, &self.so_x, self.optimizer.lambda());
+            let k = kkt_maxima(&problem, &self.so_x, self.optimizer.lambda());
             k.max_stationarity_relative.max(k.max_primal_residual_relative)
         } else {
             f64::NAN
