@@ -29,7 +29,10 @@ pub mod allocation;
 pub mod controller;
 pub mod device;
 pub mod interaction;
+pub mod rng;
+pub mod sensors;
 pub mod suit;
+pub mod transmission;
 
 pub use allocation::{AllocationStatus, CableRole, CableTensions, allocate, device_moment};
 pub use controller::{
