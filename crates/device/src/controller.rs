@@ -26,6 +26,14 @@ pub struct ControllerInput {
     pub qd_ref_rad_per_s: f64,
     /// Reference acceleration at t_k, rad/s².
     pub qdd_ref_rad_per_s2: f64,
+    /// The biological (muscle) moment about the assisted coordinate estimated from the muscles'
+    /// activations at t_k, N m: `Σ r F_iso a f_L f_V cos α` (what an EMG-driven estimator
+    /// approximates; the estimator's own delay and noise are the controller's).
+    pub muscle_moment_n_m: f64,
+    /// The flexor cable's tension as its load cell measures it, N (0 without one).
+    pub flexor_tension_n: f64,
+    /// The extensor cable's measured tension, N (0 without a load cell).
+    pub extensor_tension_n: f64,
 }
 
 impl ControllerInput {
@@ -38,9 +46,15 @@ impl ControllerInput {
         qd_ref_rad_per_s: f64,
         qdd_ref_rad_per_s2: f64,
     ) -> Self {
-        Self { t_s, q_rad, qd_rad_per_s, q_ref_rad, qd_ref_rad_per_s, qdd_ref_rad_per_s2 }
+        Self { t_s, q_rad, qd_rad_per_s, q_ref_rad, qd_ref_rad_per_s, qdd_ref_rad_per_s2, ..Default::default() }
     }
 }
+
+/// Why a controller could not give a command (an external process that crashed, answered
+/// nonsense or did not answer in time).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ControllerError(pub String);
 
 /// What a controller asks of the device for one control step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -57,6 +71,10 @@ pub trait DeviceController: Send {
     fn reset(&mut self) {}
     /// The device moment for the step starting at `input.t_s`.
     fn command(&mut self, input: &ControllerInput) -> DeviceCommand;
+    /// As [`DeviceController::command`], for controllers that can fail (the loop calls this one).
+    fn try_command(&mut self, input: &ControllerInput) -> Result<DeviceCommand, ControllerError> {
+        Ok(self.command(input))
+    }
 }
 
 /// No assistance: always 0 N m (the unassisted condition).
@@ -160,5 +178,85 @@ impl DeviceController for PdAssist {
             moment_n_m: self.kp_n_m_per_rad * (input.q_ref_rad - input.q_rad)
                 + self.kd_n_m_s_per_rad * (input.qd_ref_rad_per_s - input.qd_rad_per_s),
         }
+    }
+}
+
+/// Impedance assistance: a virtual spring-damper about the reference,
+/// `τ = K (q_ref - q) + B (q̇_ref - q̇) + τ_0` (Hogan 1985, "Impedance control: an approach to
+/// manipulation", J. Dyn. Syst. Meas. Control 107:1, doi:10.1115/1.3140702).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Impedance {
+    /// Stiffness K, N m/rad.
+    pub stiffness_n_m_per_rad: f64,
+    /// Damping B, N m s/rad.
+    pub damping_n_m_s_per_rad: f64,
+    /// Constant offset τ_0, N m.
+    pub offset_n_m: f64,
+}
+
+impl DeviceController for Impedance {
+    fn name(&self) -> &str {
+        "impedance"
+    }
+    fn command(&mut self, input: &ControllerInput) -> DeviceCommand {
+        DeviceCommand {
+            moment_n_m: self.stiffness_n_m_per_rad * (input.q_ref_rad - input.q_rad)
+                + self.damping_n_m_s_per_rad * (input.qd_ref_rad_per_s - input.qd_rad_per_s)
+                + self.offset_n_m,
+        }
+    }
+}
+
+/// Assistance as a fraction of the biological joint moment, estimated from the muscles'
+/// activations with a delay and multiplicative Gaussian noise, as proportional myoelectric
+/// control of elbow exosuits does (e.g. Lotti et al. 2020, "Adaptive model-based myoelectric
+/// control for a soft wearable arm exosuit", IEEE Robot. Autom. Mag. 27:43,
+/// doi:10.1109/MRA.2019.2955669): `τ = g τ̂(t - d) (1 + σ ξ)`, τ̂ = [`ControllerInput::muscle_moment_n_m`].
+/// The delay is applied on the control-step grid: the estimate used is the newest one at least
+/// `delay_s` old (the first while none is).
+#[derive(Clone, Debug)]
+pub struct MyoelectricFraction {
+    /// Gain g (fraction of the biological moment supplied).
+    pub gain: f64,
+    /// Estimation delay d, s.
+    pub delay_s: f64,
+    /// Relative noise σ of the estimate.
+    pub noise_relative: f64,
+    seed: u64,
+    rng: crate::rng::Rng,
+    history: std::collections::VecDeque<(f64, f64)>,
+}
+
+impl MyoelectricFraction {
+    /// A controller with these settings and noise seed.
+    pub fn new(gain: f64, delay_s: f64, noise_relative: f64, seed: u64) -> Self {
+        Self {
+            gain,
+            delay_s,
+            noise_relative,
+            seed,
+            rng: crate::rng::Rng::new(seed),
+            history: std::collections::VecDeque::with_capacity(64),
+        }
+    }
+}
+
+impl DeviceController for MyoelectricFraction {
+    fn name(&self) -> &str {
+        "myoelectric-fraction"
+    }
+    fn reset(&mut self) {
+        self.rng = crate::rng::Rng::new(self.seed);
+        self.history.clear();
+    }
+    fn command(&mut self, input: &ControllerInput) -> DeviceCommand {
+        let noise = if self.noise_relative > 0.0 { 1.0 + self.noise_relative * self.rng.normal() } else { 1.0 };
+        self.history.push_back((input.t_s, input.muscle_moment_n_m * noise));
+        // drop what no later step can need: keep the newest entry old enough
+        while self.history.len() > 1 && self.history[1].0 <= input.t_s - self.delay_s + 1e-12 {
+            self.history.pop_front();
+        }
+        let estimate = self.history.front().map_or(0.0, |e| e.1);
+        DeviceCommand { moment_n_m: self.gain * estimate }
     }
 }

@@ -8,6 +8,8 @@
 use crate::allocation::{AllocationStatus, CableTensions};
 use crate::controller::{ControllerInput, DeviceController};
 use crate::interaction::strap_forces;
+use crate::rng::Rng;
+use crate::sensors::SensorSpec;
 use crate::suit::{DeviceError, Exosuit};
 use exo_msk::ids::{ActuatorId, CoordinateId};
 use exo_msk::model::Model;
@@ -17,8 +19,8 @@ use exo_msk::workspace::Workspace;
 pub struct DeviceContext<'a> {
     /// The model (with the device's actuators installed).
     pub model: &'a Model,
-    /// The engine workspace at the measured state, position and velocity stages realised
-    /// (body poses, path lengths and moment arms valid).
+    /// The engine workspace at the measured state, realised to the dynamics stage with the
+    /// controls at zero (body poses, path lengths, moment arms and the muscles' fibre state valid).
     pub ws: &'a Workspace,
     /// Sample time t_k, s.
     pub t_s: f64,
@@ -106,17 +108,58 @@ pub struct CableSuit {
     suit: Option<Exosuit>,
     coordinate: CoordinateId,
     controller: Box<dyn DeviceController>,
+    sensors: SensorSpec,
+    rng: Rng,
 }
 
 impl CableSuit {
     /// A worn suit driven by `controller`.
     pub fn new(suit: Exosuit, controller: Box<dyn DeviceController>) -> Self {
-        Self { coordinate: suit.coordinate, suit: Some(suit), controller }
+        Self {
+            coordinate: suit.coordinate,
+            suit: Some(suit),
+            controller,
+            sensors: SensorSpec::default(),
+            rng: Rng::new(0),
+        }
     }
 
     /// A suit that is not worn, reporting zeros about `coordinate`.
     pub fn not_worn(coordinate: CoordinateId) -> Self {
-        Self { suit: None, coordinate, controller: Box::new(crate::controller::NoAssistance) }
+        Self {
+            suit: None,
+            coordinate,
+            controller: Box::new(crate::controller::NoAssistance),
+            sensors: SensorSpec::default(),
+            rng: Rng::new(0),
+        }
+    }
+
+    /// The same suit whose controller sees the joint through these sensors (default: ideal).
+    pub fn with_sensors(mut self, sensors: SensorSpec) -> Self {
+        self.rng = Rng::new(sensors.seed);
+        self.sensors = sensors;
+        self
+    }
+
+    /// The muscles' moment about the assisted coordinate from their state at t_k:
+    /// `Σ r (a F_iso f_L f_V + F_passive) cos α` (what an activation-driven estimator sees).
+    fn muscle_moment_n_m(&self, ctx: &DeviceContext) -> f64 {
+        let c = self.coordinate.index();
+        ctx.model
+            .muscles
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| m.applies_force)
+            .map(|(i, m)| {
+                let s = &ctx.ws.muscles[i];
+                let active = s.activation
+                    * m.model.params().max_isometric_force_n
+                    * s.active_force_length_multiplier
+                    * s.force_velocity_multiplier;
+                ctx.ws.moment_arm(ctx.model, m.path, c) * (active + s.passive_fiber_force_n) * s.cos_pennation_angle
+            })
+            .sum()
     }
 
     /// The installed suit, if worn.
@@ -149,6 +192,7 @@ impl Device for CableSuit {
 
     fn reset(&mut self) {
         self.controller.reset();
+        self.rng = Rng::new(self.sensors.seed);
     }
 
     fn command(
@@ -163,8 +207,16 @@ impl Device for CableSuit {
             return Ok(DeviceStatus::Nominal);
         };
         let c = suit.coordinate.index();
-        let input = ControllerInput::new(ctx.t_s, ctx.q[c], ctx.u[c], ctx.q_ref[c], ctx.qd_ref[c], ctx.qdd_ref[c]);
-        let cmd = self.controller.command(&input);
+        let mut input = ControllerInput::new(
+            ctx.t_s,
+            self.sensors.angle.measure(ctx.q[c], &mut self.rng),
+            self.sensors.speed.measure(ctx.u[c], &mut self.rng),
+            ctx.q_ref[c],
+            ctx.qd_ref[c],
+            ctx.qdd_ref[c],
+        );
+        input.muscle_moment_n_m = self.muscle_moment_n_m(ctx);
+        let cmd = self.controller.try_command(&input).map_err(|e| DeviceError::Controller(e.0))?;
         let (tensions, _arms) = suit.allocate(ctx.model, &ctx.ws.kin, cmd.moment_n_m);
         let status = match tensions.status {
             AllocationStatus::NonFinite => {

@@ -28,6 +28,7 @@
 pub mod allocation;
 pub mod controller;
 pub mod device;
+pub mod external;
 pub mod interaction;
 pub mod rng;
 pub mod sensors;
@@ -36,9 +37,10 @@ pub mod transmission;
 
 pub use allocation::{AllocationStatus, CableRole, CableTensions, allocate, device_moment};
 pub use controller::{
-    ControllerInput, DeviceCommand, DeviceController, GravityCompensation, NoAssistance, PdAssist,
-    ScaledGravityCompensation,
+    ControllerError, ControllerInput, DeviceCommand, DeviceController, GravityCompensation, Impedance,
+    MyoelectricFraction, NoAssistance, PdAssist, ScaledGravityCompensation,
 };
 pub use device::{CableSuit, Device, DeviceContext, DeviceOutput, DeviceStatus};
+pub use external::ExternalController;
 pub use interaction::{ArmStrapForces, StrapForces, arm_strap_forces, strap_forces};
 pub use suit::{Cable, CableDesign, CableGeometry, CableMomentArms, DeviceError, Exosuit, ExosuitDesign};

@@ -189,6 +189,9 @@ pub enum DeviceError {
         /// What is accepted.
         expected: &'static str,
     },
+    /// The controller failed (an external process that crashed, answered nonsense or not in time).
+    #[error("{0}")]
+    Controller(String),
     /// A controller asked for a moment that is not a finite number.
     #[error("controller `{controller}` asked for a device moment of {moment_n_m} N m (expected a finite number)")]
     NonFiniteCommand {

@@ -602,8 +602,10 @@ impl ClosedLoop {
             let (q, qd) = (self.state.y[c], self.state.y[nq + c]);
             self.record.desired_udot[c] = r.qdd + tr.kp * (r.q - q) + tr.kv * (r.qd - qd);
         }
-        // 3. devices: controls of their actuators and the generalised force they apply
+        // the muscles' force-length-velocity state at t_k (independent of the controls)
         self.controls.iter_mut().for_each(|x| *x = 0.0);
+        realize_dynamics(model, &self.state.y, &self.controls, &mut self.ws);
+        // 3. devices: controls of their actuators and the generalised force they apply
         self.record.device_force.iter_mut().for_each(|x| *x = 0.0);
         self.record.limited_devices = 0;
         for (d, dev) in self.devices.iter_mut().enumerate() {
@@ -639,7 +641,6 @@ impl ClosedLoop {
             });
         }
         // 4. static optimisation at the muscles' force-length-velocity state at t_k
-        realize_dynamics(model, &self.state.y, &self.controls, &mut self.ws);
         self.so
             .assemble_muscle_state(model, &self.ws, &self.record.desired_udot, Some(&self.record.device_force))
             .map_err(|e| LoopError::Setting { key: "static_optimization", message: e.to_string() })?;
