@@ -53,6 +53,15 @@ pub(crate) fn controller_text(s: &Scenario) -> String {
         ControllerSection::Pd(p) => {
             format!("PD assistance: {} N m/rad, {} N m s/rad", p.kp_n_m_per_rad, p.kd_n_m_s_per_rad)
         }
+        ControllerSection::Impedance(p) => format!(
+            "impedance: {} N m/rad, {} N m s/rad, offset {} N m",
+            p.stiffness_n_m_per_rad, p.damping_n_m_s_per_rad, p.offset_n_m
+        ),
+        ControllerSection::MyoelectricFraction(p) => format!(
+            "{} × the activation-estimated muscle moment, {} s delay, {} relative noise",
+            p.gain, p.delay_s, p.noise_relative
+        ),
+        ControllerSection::External(p) => format!("external process `{}`", p.command.join(" ")),
         ControllerSection::None => "none (cables slack)".into(),
     }
 }

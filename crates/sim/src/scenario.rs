@@ -9,9 +9,11 @@
 use crate::closed_loop::{ActivationInversion, ClosedLoop, LoopError, LoopSettings, Tracked};
 use crate::probe::MuscleGroup;
 use crate::reference::{Constant, MinimumJerk, SplineTrajectory, TrajectorySource};
+use exo_device::sensors::SensorSpec;
+use exo_device::transmission::TransmissionSpec;
 use exo_device::{
-    CableDesign, CableSuit, Device, DeviceController, Exosuit, ExosuitDesign, GravityCompensation, NoAssistance,
-    PdAssist, ScaledGravityCompensation,
+    CableDesign, CableSuit, Device, DeviceController, Exosuit, ExosuitDesign, ExternalController, GravityCompensation,
+    Impedance, MyoelectricFraction, NoAssistance, PdAssist, ScaledGravityCompensation,
 };
 use exo_msk::Model;
 use nalgebra::Vector3;
@@ -303,6 +305,91 @@ pub struct SuitSection {
     pub extensor_forearm_offset_m: [f64; 3],
     /// No tension when a cable's moment arm is below this, m (1e-4).
     pub min_moment_arm_m: f64,
+    /// The cables' transmission: `"ideal"` (the tension asked for appears at the anchors at once,
+    /// the default), `"realistic"` (the published figures of [`TransmissionSpec::realistic`]), or
+    /// a table `[suit.transmission]` of its parameters (kind "realistic" unless given).
+    #[serde(serialize_with = "serialize_transmission", deserialize_with = "deserialize_transmission")]
+    pub transmission: Transmission,
+    /// What the controller measures: `"ideal"` (the default), `"realistic"`
+    /// ([`SensorSpec::realistic`]), or a table `[suit.sensors]` of its channels.
+    #[serde(serialize_with = "serialize_sensors", deserialize_with = "deserialize_sensors")]
+    pub sensors: SensorSpec,
+}
+
+/// The cables' transmission of a suit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Transmission {
+    /// The tension asked for appears at the anchors at once.
+    Ideal,
+    /// Motor, sheath, stretch, slack, tension loop, delay.
+    Realistic(TransmissionSpec),
+}
+
+fn serialize_transmission<S: Serializer>(t: &Transmission, s: S) -> Result<S::Ok, S::Error> {
+    match t {
+        Transmission::Ideal => s.serialize_str("ideal"),
+        Transmission::Realistic(spec) => {
+            #[derive(Serialize)]
+            struct Tagged<'a> {
+                kind: &'static str,
+                #[serde(flatten)]
+                spec: &'a TransmissionSpec,
+            }
+            Tagged { kind: "realistic", spec }.serialize(s)
+        }
+    }
+}
+
+fn deserialize_transmission<'de, D: Deserializer<'de>>(d: D) -> Result<Transmission, D::Error> {
+    match toml::Value::deserialize(d)? {
+        toml::Value::String(k) => match k.as_str() {
+            "ideal" => Ok(Transmission::Ideal),
+            "realistic" => Ok(Transmission::Realistic(TransmissionSpec::realistic())),
+            other => Err(D::Error::custom(format!(
+                "suit.transmission: expected \"ideal\", \"realistic\" or a table of parameters, found \"{other}\""
+            ))),
+        },
+        toml::Value::Table(mut t) => {
+            let kind = match t.remove("kind") {
+                None => "realistic".to_string(),
+                Some(toml::Value::String(k)) => k,
+                Some(v) => {
+                    return Err(D::Error::custom(format!("suit.transmission.kind: expected a string, found {v}")));
+                }
+            };
+            match kind.as_str() {
+                "ideal" if t.is_empty() => Ok(Transmission::Ideal),
+                "ideal" => Err(D::Error::custom("suit.transmission: an ideal transmission has no parameters")),
+                "realistic" => TransmissionSpec::deserialize(toml::Value::Table(t))
+                    .map(Transmission::Realistic)
+                    .map_err(|e| D::Error::custom(format!("suit.transmission: {e}"))),
+                other => Err(D::Error::custom(format!(
+                    "suit.transmission.kind: expected \"ideal\" or \"realistic\", found \"{other}\""
+                ))),
+            }
+        }
+        v => Err(D::Error::custom(format!("suit.transmission: expected a string or a table, found {v}"))),
+    }
+}
+
+fn serialize_sensors<S: Serializer>(t: &SensorSpec, s: S) -> Result<S::Ok, S::Error> {
+    if *t == SensorSpec::default() { s.serialize_str("ideal") } else { t.serialize(s) }
+}
+
+fn deserialize_sensors<'de, D: Deserializer<'de>>(d: D) -> Result<SensorSpec, D::Error> {
+    match toml::Value::deserialize(d)? {
+        toml::Value::String(k) => match k.as_str() {
+            "ideal" => Ok(SensorSpec::default()),
+            "realistic" => Ok(SensorSpec::realistic()),
+            other => Err(D::Error::custom(format!(
+                "suit.sensors: expected \"ideal\", \"realistic\" or a table of channels, found \"{other}\""
+            ))),
+        },
+        v @ toml::Value::Table(_) => {
+            SensorSpec::deserialize(v).map_err(|e| D::Error::custom(format!("suit.sensors: {e}")))
+        }
+        v => Err(D::Error::custom(format!("suit.sensors: expected a string or a table, found {v}"))),
+    }
 }
 
 impl Default for SuitSection {
@@ -321,6 +408,8 @@ impl Default for SuitSection {
             extensor_arm_offset_m: v(d.extensor.arm_offset_from_joint_centre_m),
             extensor_forearm_offset_m: v(d.extensor.forearm_offset_from_joint_centre_m),
             min_moment_arm_m: d.min_moment_arm_m,
+            transmission: Transmission::Ideal,
+            sensors: SensorSpec::default(),
         }
     }
 }
@@ -428,6 +517,54 @@ impl Default for PdGains {
     }
 }
 
+/// `impedance`: a virtual spring-damper about the reference.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImpedanceParams {
+    /// Stiffness, N m/rad (0).
+    pub stiffness_n_m_per_rad: f64,
+    /// Damping, N m s/rad (0).
+    pub damping_n_m_s_per_rad: f64,
+    /// Constant offset, N m (0).
+    pub offset_n_m: f64,
+}
+
+/// `myoelectric_fraction`: a fraction of the biological moment estimated from activations.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct MyoelectricParams {
+    /// The fraction supplied (0.5).
+    pub gain: f64,
+    /// Estimation delay, s (0.05).
+    pub delay_s: f64,
+    /// Relative noise of the estimate (0.1).
+    pub noise_relative: f64,
+    /// Noise seed (1).
+    pub seed: u64,
+}
+
+impl Default for MyoelectricParams {
+    fn default() -> Self {
+        Self { gain: 0.5, delay_s: 0.05, noise_relative: 0.1, seed: 1 }
+    }
+}
+
+/// `external`: a controller process (see `exo_device::external`).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExternalParams {
+    /// Program and arguments, run in the scenario's folder, e.g. `["python3", "ctl.py"]`.
+    pub command: Vec<String>,
+    /// Longest wait for one answer, s (10).
+    pub timeout_s: f64,
+}
+
+impl Default for ExternalParams {
+    fn default() -> Self {
+        Self { command: Vec::new(), timeout_s: 10.0 }
+    }
+}
+
 /// `[controller]`: the device controller (`kind`) and its parameters.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case")]
@@ -438,6 +575,12 @@ pub enum ControllerSection {
     ScaledGravityCompensation(ScaledGravity),
     /// PD tracking assistance.
     Pd(PdGains),
+    /// A virtual spring-damper about the reference.
+    Impedance(ImpedanceParams),
+    /// A fraction of the biological moment, estimated from the activations with delay and noise.
+    MyoelectricFraction(MyoelectricParams),
+    /// A process speaking JSON lines.
+    External(ExternalParams),
     /// No assistance (the cables stay slack).
     None,
 }
@@ -665,6 +808,44 @@ impl Scenario {
                 }
                 None
             }
+            ControllerSection::Impedance(p) => {
+                for (k, v) in [
+                    ("controller.stiffness_n_m_per_rad", p.stiffness_n_m_per_rad),
+                    ("controller.damping_n_m_s_per_rad", p.damping_n_m_s_per_rad),
+                ] {
+                    if !(v >= 0.0 && v.is_finite()) {
+                        return bad(k, format!("expected a value >= 0, found {v}"));
+                    }
+                }
+                if !p.offset_n_m.is_finite() {
+                    return bad("controller.offset_n_m", format!("expected a finite moment, found {}", p.offset_n_m));
+                }
+                None
+            }
+            ControllerSection::MyoelectricFraction(p) => {
+                for (k, v) in [
+                    ("controller.gain", p.gain),
+                    ("controller.delay_s", p.delay_s),
+                    ("controller.noise_relative", p.noise_relative),
+                ] {
+                    if !(v >= 0.0 && v.is_finite()) {
+                        return bad(k, format!("expected a value >= 0, found {v}"));
+                    }
+                }
+                None
+            }
+            ControllerSection::External(p) => {
+                if p.command.is_empty() {
+                    return bad(
+                        "controller.command",
+                        "expected a program and its arguments, e.g. [\"python3\", \"ctl.py\"]".into(),
+                    );
+                }
+                if !(p.timeout_s > 0.0 && p.timeout_s.is_finite()) {
+                    return bad("controller.timeout_s", format!("expected a time > 0 s, found {}", p.timeout_s));
+                }
+                None
+            }
             ControllerSection::None => None,
         };
         if let Some(g) = estimates {
@@ -695,6 +876,16 @@ impl Scenario {
         }
         if !(s.min_moment_arm_m >= 0.0 && s.min_moment_arm_m.is_finite()) {
             return bad("suit.min_moment_arm_m", format!("expected >= 0 m, found {}", s.min_moment_arm_m));
+        }
+        if let Transmission::Realistic(t) = &s.transmission {
+            if let Err(m) = t.validate("suit.transmission") {
+                let (key, message) = m.split_once(": ").unwrap_or(("suit.transmission", m.as_str()));
+                return bad(key, message.to_string());
+            }
+        }
+        if let Err(m) = s.sensors.validate("suit.sensors") {
+            let (key, message) = m.split_once(": ").unwrap_or(("suit.sensors", m.as_str()));
+            return bad(key, message.to_string());
         }
         Ok(())
     }
@@ -851,7 +1042,7 @@ impl Scenario {
                 min_moment_arm_m: s.min_moment_arm_m,
             };
             let suit = Exosuit::install(&mut model, &design).map_err(|e| value("suit", e.to_string()))?;
-            CableSuit::new(suit, self.controller(self.model.load_kg))
+            CableSuit::new(suit, self.controller(self.model.load_kg, base)).with_sensors(s.sensors)
         } else {
             CableSuit::not_worn(suit_coordinate()?)
         };
@@ -956,7 +1147,7 @@ impl Scenario {
         }
     }
 
-    fn controller(&self, model_load_kg: f64) -> Box<dyn DeviceController> {
+    fn controller(&self, model_load_kg: f64, base: &Path) -> Box<dyn DeviceController> {
         match &self.controller {
             ControllerSection::GravityCompensation(g) => Box::new(g.controller(model_load_kg)),
             ControllerSection::ScaledGravityCompensation(s) => {
@@ -965,6 +1156,18 @@ impl Scenario {
             ControllerSection::Pd(p) => {
                 Box::new(PdAssist { kp_n_m_per_rad: p.kp_n_m_per_rad, kd_n_m_s_per_rad: p.kd_n_m_s_per_rad })
             }
+            ControllerSection::Impedance(p) => Box::new(Impedance {
+                stiffness_n_m_per_rad: p.stiffness_n_m_per_rad,
+                damping_n_m_s_per_rad: p.damping_n_m_s_per_rad,
+                offset_n_m: p.offset_n_m,
+            }),
+            ControllerSection::MyoelectricFraction(p) => {
+                Box::new(MyoelectricFraction::new(p.gain, p.delay_s, p.noise_relative, p.seed))
+            }
+            ControllerSection::External(p) => match ExternalController::new(&p.command, Some(base), p.timeout_s) {
+                Ok(c) => Box::new(c),
+                Err(_) => Box::new(NoAssistance), // validate() has refused these settings already
+            },
             ControllerSection::None => Box::new(NoAssistance),
         }
     }
