@@ -1,9 +1,12 @@
 //! Static-optimisation solve times: 6 muscles with one and two equalities (fast solver, cold and warm),
-//! plus the Clarabel path for comparison, and the exact activation inversion.
+//! plus the Clarabel oracle (tests/common/clarabel_oracle.rs) for comparison, and the exact activation inversion.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use exo_command::{ActivationDynamics, SoProblem, SolverChoice, StaticOptimizer};
+use exo_command::{ActivationDynamics, SoProblem, StaticOptimizer};
 use std::hint::black_box;
+
+#[path = "../tests/common/clarabel_oracle.rs"]
+mod clarabel_oracle;
 
 // arm26-like: moment arm (m) x optimal force (N) per unit activation, elbow row and shoulder row
 const A1: [f64; 6] = [-0.02 * 798.5, -0.02 * 624.3, -0.019 * 624.3, 0.035 * 435.6, 0.03 * 987.3, 0.028 * 624.3];
@@ -37,9 +40,8 @@ fn bench(c: &mut Criterion) {
     c.bench_function("so_6_muscles_1_eq_warm", |bch| bch.iter(|| warm.solve(black_box(&p1), &mut x)));
     c.bench_function("so_6_muscles_2_eq_cold", |bch| bch.iter(|| cold.solve(black_box(&p2), &mut x)));
     c.bench_function("so_6_muscles_2_eq_warm", |bch| bch.iter(|| warm.solve(black_box(&p2), &mut x)));
-    let mut clar = StaticOptimizer::new(2, 6).with_solver(SolverChoice::Clarabel);
-    c.bench_function("so_6_muscles_1_eq_clarabel", |bch| bch.iter(|| clar.solve(black_box(&p1), &mut x)));
-    c.bench_function("so_6_muscles_2_eq_clarabel", |bch| bch.iter(|| clar.solve(black_box(&p2), &mut x)));
+    c.bench_function("so_6_muscles_1_eq_clarabel", |bch| bch.iter(|| clarabel_oracle::solve(black_box(&p1))));
+    c.bench_function("so_6_muscles_2_eq_clarabel", |bch| bch.iter(|| clarabel_oracle::solve(black_box(&p2))));
     let dynamics = ActivationDynamics::ARM26;
     c.bench_function("activation_invert_exact", |bch| {
         bch.iter(|| dynamics.invert_exact(black_box(0.2), black_box(0.3), 1.0 / 120.0))

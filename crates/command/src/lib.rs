@@ -1,7 +1,8 @@
 //! Muscle command generation: tracking inverse dynamics, static optimisation, activation-dynamics inversion.
 //!
 //! - [`static_optimization`]: minimise Σ w_i |x_i|^p subject to A x = b, l <= x <= u
-//!   ([`StaticOptimizer`], [`SoProblem`], [`kkt_report`]); fast structured dual solver plus a Clarabel path.
+//!   ([`StaticOptimizer`], [`SoProblem`], [`kkt_report`]); a structured dual solver
+//!   (Clarabel is its test oracle, in `tests/common/clarabel_oracle.rs`).
 //! - [`activation_inversion`]: the constant excitation that carries an activation to a target over one step
 //!   under Thelen 2003 first-order activation dynamics ([`ActivationDynamics`]).
 
@@ -11,6 +12,6 @@ pub mod static_optimization;
 
 pub use activation_inversion::{ActivationDynamics, ActivationError, ExcitationCommand, ExcitationSaturation};
 pub use static_optimization::{
-    DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, KktReport, SoError, SoOutcome, SoProblem, SoStatus, SolverChoice,
-    StaticOptimizer, kkt_report,
+    DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, KktReport, SoError, SoOutcome, SoProblem, SoStatus, StaticOptimizer,
+    kkt_report,
 };

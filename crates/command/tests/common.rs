@@ -1,5 +1,7 @@
-//! Shared test helpers: a deterministic PRNG and random static-optimisation problems.
+//! Shared test helpers: a deterministic PRNG, random static-optimisation problems and the clarabel oracle.
 #![allow(dead_code, missing_docs)]
+
+pub mod clarabel_oracle;
 
 /// SplitMix64: small, deterministic, good enough for test data.
 pub struct Rng(pub u64);

@@ -6,7 +6,10 @@ use exo_command::so_problem::{
     CentralPathSolver, CentralPathStatus, OPENSIM_CONVERGENCE_CRITERION, Reserve, SoAssembly, SoVariableKind,
     opensim_barrier_parameter,
 };
-use exo_command::{SoStatus, SolverChoice, StaticOptimizer, kkt_report};
+mod common;
+
+use common::clarabel_oracle;
+use exo_command::{SoStatus, StaticOptimizer, kkt_report};
 use exo_msk::ids::{BodyId, CoordinateId, MuscleId};
 use exo_msk::model::{Model, compile};
 use exo_msk::motion::{Motion, MotionOptions, motion_from_table};
@@ -202,14 +205,12 @@ fn kkt_and_clarabel_agree_along_the_motion() {
         // clarabel oracle
         let mut asm = SoAssembly::new(&m, &[], 2.0).unwrap();
         let mut ws = Workspace::new(&m);
-        let mut opt = StaticOptimizer::new(asm.n_eq(), asm.n_var()).with_solver(SolverChoice::Clarabel);
-        let mut x = vec![0.0; asm.n_var()];
         let mut worst = 0.0f64;
         for r in 0..motion.n_rows() {
             realize_position(&m, motion.q_row(r), &mut ws);
             realize_velocity(&m, motion.u_row(r), &mut ws);
             asm.assemble_rigid_tendon(&m, &ws, motion.udot_row(r), None).unwrap();
-            opt.solve(&asm.problem().unwrap(), &mut x);
+            let x = clarabel_oracle::solve(&asm.problem().unwrap()).x;
             for i in 0..x.len() {
                 worst = worst.max((x[i] - fast.x[r][i]).abs());
             }

@@ -2,8 +2,8 @@
 
 mod common;
 
-use common::{Data, Rng, max_abs_diff, random_feasible, random_infeasible, reference_dual};
-use exo_command::{SoProblem, SoStatus, SolverChoice, StaticOptimizer, kkt_report};
+use common::{Data, Rng, clarabel_oracle, max_abs_diff, random_feasible, random_infeasible, reference_dual};
+use exo_command::{SoProblem, SoStatus, StaticOptimizer, kkt_report};
 
 fn solve(opt: &mut StaticOptimizer, d: &Data, p: f64) -> (Vec<f64>, exo_command::SoOutcome, Vec<f64>) {
     let prob = d.problem(p);
@@ -25,7 +25,6 @@ fn assert_kkt(d: &Data, p: f64, x: &[f64], lam: &[f64], tag: &str) -> (f64, f64)
 fn feasible_p2_matches_clarabel_and_kkt() {
     let mut rng = Rng(0x5eed_0001);
     let mut fast = StaticOptimizer::new(3, 43);
-    let mut clar = StaticOptimizer::new(3, 43).with_solver(SolverChoice::Clarabel);
     let (mut worst_x, mut worst_obj, mut worst_kkt, mut max_iter) = (0.0f64, 0.0f64, 0.0f64, 0usize);
     let mut count = 0;
     for n_eq in 1..=3 {
@@ -39,11 +38,12 @@ fn feasible_p2_matches_clarabel_and_kkt() {
             let (st, pr) = assert_kkt(&d, 2.0, &x, &lam, &tag);
             worst_kkt = worst_kkt.max(st).max(pr);
             max_iter = max_iter.max(out.iterations);
-            let (xc, outc, _) = solve(&mut clar, &d, 2.0);
+            let outc = clarabel_oracle::solve(&d.problem(2.0));
+            let xc = &outc.x;
             assert_eq!(outc.status, SoStatus::Optimal, "{tag}: clarabel {outc:?}");
             // scale the comparison for reserves (large, weakly weighted)
             let scale = x.iter().fold(1.0f64, |m, v| m.max(v.abs()));
-            let dx = max_abs_diff(&x, &xc) / scale;
+            let dx = max_abs_diff(&x, xc) / scale;
             let dobj = (out.objective - outc.objective).abs() / outc.objective.abs().max(1e-300);
             assert!(dx <= 1e-7, "{tag}: x differs by {dx:e}");
             assert!(dobj <= 1e-9, "{tag}: objective differs by {dobj:e}");
@@ -95,10 +95,9 @@ fn feasible_p3_matches_dual_reference() {
 
 /// Least-squares residual within the box by Clarabel: min ½||r||², A x + r = b (reference for r).
 fn clarabel_min_residual(d: &Data) -> Vec<f64> {
-    let mut clar = StaticOptimizer::new(d.n_eq, d.n_var).with_solver(SolverChoice::Clarabel);
-    let (_, out, _) = solve(&mut clar, d, 2.0);
+    let out = clarabel_oracle::solve(&d.problem(2.0));
     assert!(matches!(out.status, SoStatus::Infeasible { .. }), "clarabel: {out:?}");
-    clar.residual().to_vec()
+    out.residual
 }
 
 #[test]
@@ -146,9 +145,7 @@ fn infeasible_gives_least_residual_saturated_point() {
                 worst_r = worst_r.max(dr);
                 if p == 2.0 {
                     // the lexicographic point: compare x with clarabel's regularised least-squares solution
-                    let mut clar = StaticOptimizer::new(n_eq, d.n_var).with_solver(SolverChoice::Clarabel);
-                    let mut xc = vec![0.0; d.n_var];
-                    clar.solve(&prob, &mut xc);
+                    let xc = clarabel_oracle::solve(&prob).x;
                     let dx = max_abs_diff(&x, &xc);
                     assert!(dx <= 1e-6, "{tag}: x differs from clarabel by {dx:e}");
                     worst_x = worst_x.max(dx);
@@ -185,9 +182,7 @@ fn infeasible_with_partial_reserves_uses_objective_among_minimisers() {
         assert!(matches!(out.status, SoStatus::Infeasible { .. }), "case {case}: {out:?}");
         let r = fast.residual();
         assert!(r[0].abs() <= 1e-9 * d.b[0].abs().max(1.0), "case {case}: row 0 residual {}", r[0]);
-        let mut xc = vec![0.0; n_var];
-        let mut clar = StaticOptimizer::new(2, n_var).with_solver(SolverChoice::Clarabel);
-        clar.solve(&d.problem(2.0), &mut xc);
+        let xc = clarabel_oracle::solve(&d.problem(2.0)).x;
         let scale = x.iter().fold(1.0f64, |m, v| m.max(v.abs()));
         let dx = max_abs_diff(&x, &xc) / scale;
         assert!(dx <= 1e-5, "case {case}: x differs from clarabel by {dx:e}\n{x:?}\n{xc:?}");
