@@ -31,7 +31,7 @@ use exo_analysis::joint_reaction::{JointReaction, ReactionScratch, joint_reactio
 use exo_analysis::metabolics::{MetabolicInputs, UmbergerMuscleParams, UmbergerSettings, basal_rate_w, muscle_rates};
 use exo_command::activation_inversion::{ActivationDynamics, ExcitationSaturation};
 use exo_command::so_problem::{SoAssembly, SoVariableKind};
-use exo_command::{SoStatus, StaticOptimizer, kkt_report};
+use exo_command::{SoStatus, StaticOptimizer, kkt_maxima};
 use exo_device::{Device, DeviceContext, DeviceStatus};
 use exo_msk::forward::{EngineSystem, integrator_for};
 use exo_msk::ids::{ActuatorId, CoordinateId, JointId, MuscleId, PathId};
@@ -602,8 +602,10 @@ impl ClosedLoop {
             let (q, qd) = (self.state.y[c], self.state.y[nq + c]);
             self.record.desired_udot[c] = r.qdd + tr.kp * (r.q - q) + tr.kv * (r.qd - qd);
         }
-        // 3. devices: controls of their actuators and the generalised force they apply
+        // the muscles' force-length-velocity state at t_k (independent of the controls)
         self.controls.iter_mut().for_each(|x| *x = 0.0);
+        realize_dynamics(model, &self.state.y, &self.controls, &mut self.ws);
+        // 3. devices: controls of their actuators and the generalised force they apply
         self.record.device_force.iter_mut().for_each(|x| *x = 0.0);
         self.record.limited_devices = 0;
         for (d, dev) in self.devices.iter_mut().enumerate() {
@@ -639,7 +641,6 @@ impl ClosedLoop {
             });
         }
         // 4. static optimisation at the muscles' force-length-velocity state at t_k
-        realize_dynamics(model, &self.state.y, &self.controls, &mut self.ws);
         self.so
             .assemble_muscle_state(model, &self.ws, &self.record.desired_udot, Some(&self.record.device_force))
             .map_err(|e| LoopError::Setting { key: "static_optimization", message: e.to_string() })?;
@@ -660,7 +661,7 @@ impl ClosedLoop {
             SoStatus::InvalidOutputLength { .. } => SoStepStatus::Failed,
         };
         self.record.kkt_relative = if self.record.so_status == SoStepStatus::Optimal {
-            let k = kkt_report(&problem, &self.so_x, self.optimizer.lambda());
+            let k = kkt_maxima(&problem, &self.so_x, self.optimizer.lambda());
             k.max_stationarity_relative.max(k.max_primal_residual_relative)
         } else {
             f64::NAN

@@ -21,8 +21,8 @@
 //! reduced dual Newton solve.
 //!
 //! Files: [`SoProblem`] and [`SoError`] in `problem.rs`; the solver phases in `one_equality.rs`,
-//! `dual_newton.rs` (several equalities) and `saturation.rs` (out-of-reach targets); [`kkt_report`] in
-//! `kkt.rs`; shared kernels in `scalar.rs`. Clarabel, an independent interior-point QP solver, is a test
+//! `dual_newton.rs` (several equalities) and `saturation.rs` (out-of-reach targets); [`kkt_report`] and
+//! [`kkt_maxima`] in `kkt.rs`; shared kernels in `scalar.rs`. Clarabel, an independent interior-point QP solver, is a test
 //! oracle only (`tests/common/clarabel_oracle.rs`).
 
 mod dual_newton;
@@ -32,7 +32,7 @@ mod problem;
 mod saturation;
 mod scalar;
 
-pub use kkt::{KktReport, kkt_report};
+pub use kkt::{KktMaxima, KktReport, kkt_maxima, kkt_report};
 pub use problem::{SoError, SoProblem};
 
 use scalar::{primal_of, row_scale};
