@@ -7,7 +7,7 @@ use crate::multibody::{
     BodyForce, DynamicsError, DynamicsScratch, Kinematics, generalized_forces, gravity_forces, mass_matrix_and_rhs,
     solve_accelerations, update_positions, update_velocities,
 };
-use crate::muscle::{EquilibriumError, MuscleState};
+use crate::muscle::{EquilibriumError, MuscleEvalError, MuscleState};
 use crate::path::{PathWorkspace, WrapCache, apply_path_tension, update_path_geometry, update_path_speed};
 use crate::state::State;
 
@@ -51,6 +51,9 @@ pub struct Workspace {
     /// Mass matrix and solver buffers.
     pub dynamics: DynamicsScratch,
     stage: Stage,
+    /// Paths whose lengthening speed some state derivative needs (rigid-tendon muscles, path
+    /// springs): [`derivatives`] computes only these.
+    speed_paths: Vec<PathId>,
     unit_forces: Vec<BodyForce>,
     unit_mobility: Vec<f64>,
     generalized: Vec<f64>,
@@ -62,6 +65,14 @@ pub enum EngineError {
     /// The accelerations could not be solved for.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
+    /// A muscle could not be evaluated (OpenSim throws there).
+    #[error("muscle {muscle}: {source}")]
+    Muscle {
+        /// Muscle name.
+        muscle: String,
+        /// Why.
+        source: MuscleEvalError,
+    },
     /// A muscle could not be equilibrated.
     #[error("muscle {muscle}: {source}")]
     Equilibrium {
@@ -70,6 +81,13 @@ pub enum EngineError {
         /// Why.
         source: EquilibriumError,
     },
+}
+
+/// The paths whose lengthening speed a state derivative depends on.
+fn speed_paths(model: &Model) -> Vec<PathId> {
+    let mut v: Vec<PathId> = model.muscles.iter().filter(|m| m.model.needs_path_speed()).map(|m| m.path).collect();
+    v.extend(model.force_elements.path_springs.iter().map(|s| s.path));
+    v
 }
 
 impl Workspace {
@@ -90,6 +108,7 @@ impl Workspace {
             udot: vec![0.0; nq],
             dynamics: DynamicsScratch::new(model),
             stage: Stage::Empty,
+            speed_paths: speed_paths(model),
             unit_forces: vec![BodyForce::default(); nb],
             unit_mobility: vec![0.0; nq],
             generalized: vec![0.0; nq],
@@ -175,6 +194,12 @@ pub fn realize_dynamics(model: &Model, y: &[f64], controls: &[f64], ws: &mut Wor
         ws.path_tension_n[a.path.index()] =
             if a.applies_force { controls[a.actuator.index()] * a.optimal_force_n } else { 0.0 };
     }
+    let fe = &model.force_elements;
+    for sp in &fe.path_springs {
+        let pw = &ws.paths[sp.path.index()];
+        ws.path_tension_n[sp.path.index()] =
+            if sp.applies_force { sp.tension_n(pw.length_m, pw.speed_m_per_s) } else { 0.0 };
+    }
     for p in 0..model.paths.len() {
         let t = ws.path_tension_n[p];
         if t != 0.0 {
@@ -189,6 +214,17 @@ pub fn realize_dynamics(model: &Model, y: &[f64], controls: &[f64], ws: &mut Wor
             if ca.applies_force {
                 ws.mobility[ca.coordinate.index()] += controls[i] * ca.optimal_force;
             }
+        }
+    }
+    for f in &fe.coordinate_limit_forces {
+        if f.applies_force {
+            let c = f.coordinate.index();
+            ws.mobility[c] += f.generalized_force(y[c], y[nq + c]);
+        }
+    }
+    for a in &fe.body_actuators {
+        if a.applies_force {
+            a.apply(&ws.kin, controls[a.actuator.index()] * a.optimal_force, &mut ws.body_forces);
         }
     }
     ws.stage = Stage::Dynamics;
@@ -206,10 +242,12 @@ pub fn realize_acceleration(model: &Model, ws: &mut Workspace) -> Result<(), Eng
 /// All stages at `y`, then the state derivative `ydot`: `q̇ = u` (0 for locked coordinates),
 /// `u̇`, and each muscle's activation and fibre-length rates (0 if it applies no force).
 ///
-/// The path lengthening speeds are not computed here: no state derivative depends on them (the
-/// Thelen fibre velocity comes from the force balance, thelen2003-muscle.md §4-§5; the path speed
-/// only gives the reported tendon velocity). They are set to NaN, so the muscles' tendon
-/// velocities after this call are NaN; call [`realize_velocity`] for them.
+/// The path lengthening speeds are computed only where a state derivative depends on them
+/// (rigid-tendon muscles, path springs): elastic-tendon fibre velocities come from the force
+/// balance (thelen2003-muscle.md §4-§5, millard2012-muscle.md §7), where the path speed only
+/// gives the reported tendon velocity. The others are set to NaN, so those muscles' tendon
+/// velocities after this call are NaN; call [`realize_velocity`] for them. A muscle that cannot
+/// be evaluated (Millard's damped fibre-velocity Newton failing) is an error.
 pub fn derivatives(
     model: &Model,
     y: &[f64],
@@ -223,8 +261,18 @@ pub fn derivatives(
     for pw in &mut ws.paths {
         pw.speed_m_per_s = f64::NAN;
     }
+    for &p in &ws.speed_paths {
+        update_path_speed(model, p, &y[nq..2 * nq], &ws.kin, &mut ws.paths[p.index()]);
+    }
     ws.stage = Stage::Velocity;
     realize_dynamics(model, y, controls, ws);
+    for (m, s) in ws.muscles.iter().enumerate() {
+        if let Some(source) = s.error {
+            if model.muscles[m].applies_force {
+                return Err(EngineError::Muscle { muscle: model.muscles[m].name.clone(), source });
+            }
+        }
+    }
     realize_acceleration(model, ws)?;
     for (i, c) in model.coordinates.iter().enumerate() {
         ydot[i] = if c.locked { 0.0 } else { y[nq + i] };

@@ -6,7 +6,7 @@ use exo_msk::muscle::{MuscleParamError, MuscleState, Thelen2003, Thelen2003Param
 
 /// Muscle `i` of the embedded arm26 (its parameters are the model's facts).
 fn arm26(i: usize) -> Thelen2003 {
-    exo_msk::model::arm26().muscles[i].model
+    *exo_msk::model::arm26().muscles[i].model.thelen().expect("arm26 muscles are Thelen2003")
 }
 
 fn arm26_params(i: usize) -> Thelen2003Params {

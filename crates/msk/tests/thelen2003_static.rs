@@ -116,8 +116,12 @@ fn arm26_equilibrium_matches_opensim() {
         models.push((f.to_string(), exo_msk::Model::from_document(&doc).expect("model compiles")));
     }
     for (label, model) in models {
-        let ms =
-            ARM26.iter().map(|(n, ..)| model.muscles[model.names.muscle(n).expect("muscle").index()].model).collect();
+        let ms = ARM26
+            .iter()
+            .map(|(n, ..)| {
+                *model.muscles[model.names.muscle(n).expect("muscle").index()].model.thelen().expect("Thelen")
+            })
+            .collect();
         sources.push((label, ms));
     }
     for (label, muscles) in &sources {

@@ -186,6 +186,8 @@ fn build(doc: &ModelDocument) -> Model {
         coordinate_actuators: vec![],
         actuators: vec![],
         point_masses: vec![],
+        force_elements: Default::default(),
+        metabolics_probes: Vec::new(),
         names: Names { coordinates: coord_names, ..Names::default() },
     }
 }

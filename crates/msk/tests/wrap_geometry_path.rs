@@ -116,6 +116,8 @@ fn pin_model(p_ground: V3, p_body: V3, wraps: Vec<(WrapShape, Quadrant, Transfor
         coordinate_actuators: vec![],
         actuators: vec![],
         point_masses: vec![],
+        force_elements: Default::default(),
+        metabolics_probes: Vec::new(),
         names: Names::default(),
     }
 }

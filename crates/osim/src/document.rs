@@ -34,6 +34,8 @@ pub struct ModelDocument {
     pub forces: Vec<ForceDoc>,
     /// Markers (no numeric effect on dynamics; kept for kinematics outputs).
     pub markers: Vec<MarkerDoc>,
+    /// Probes of the ProbeSet that the engine reads (Umberger2010MuscleMetabolicsProbe).
+    pub probes: Vec<crate::force_docs::ProbeDoc>,
     /// Warnings about ignored or replaced content.
     pub diagnostics: Vec<Diagnostic>,
 }
@@ -67,7 +69,15 @@ impl ModelDocument {
         self.bodies.iter().find_map(|b| b.wrap_objects.iter().find(|w| w.name == name).map(|w| (b.name.as_str(), w)))
     }
 
-    /// All muscles (Thelen2003Muscle) in ForceSet order.
+    /// All Millard2012EquilibriumMuscles in ForceSet order.
+    pub fn millard_muscles(&self) -> impl Iterator<Item = &crate::force_docs::MillardMuscleDoc> {
+        self.forces.iter().filter_map(|f| match f {
+            ForceDoc::Millard2012EquilibriumMuscle(m) => Some(m),
+            _ => None,
+        })
+    }
+
+    /// All Thelen2003Muscles in ForceSet order.
     pub fn muscles(&self) -> impl Iterator<Item = &MuscleDoc> {
         self.forces.iter().filter_map(|f| match f {
             ForceDoc::Thelen2003Muscle(m) => Some(m),
@@ -232,6 +242,16 @@ pub enum ForceDoc {
     PathActuator(PathActuatorDoc),
     /// Coordinate actuator (generalized force = control·optimal_force).
     CoordinateActuator(CoordinateActuatorDoc),
+    /// Millard (2012) equilibrium muscle.
+    Millard2012EquilibriumMuscle(crate::force_docs::MillardMuscleDoc),
+    /// Coordinate limit force (passive spring-damper beyond a coordinate's range).
+    CoordinateLimitForce(crate::force_docs::CoordinateLimitForceDoc),
+    /// Path spring (passive tension along a path).
+    PathSpring(crate::force_docs::PathSpringDoc),
+    /// Torque actuator (torque between two bodies).
+    TorqueActuator(crate::force_docs::TorqueActuatorDoc),
+    /// Point actuator (force at a point of a body).
+    PointActuator(crate::force_docs::PointActuatorDoc),
 }
 
 impl ForceDoc {
@@ -241,6 +261,11 @@ impl ForceDoc {
             ForceDoc::Thelen2003Muscle(m) => &m.name,
             ForceDoc::PathActuator(p) => &p.name,
             ForceDoc::CoordinateActuator(c) => &c.name,
+            ForceDoc::Millard2012EquilibriumMuscle(m) => &m.name,
+            ForceDoc::CoordinateLimitForce(c) => &c.name,
+            ForceDoc::PathSpring(p) => &p.name,
+            ForceDoc::TorqueActuator(t) => &t.name,
+            ForceDoc::PointActuator(p) => &p.name,
         }
     }
 
@@ -250,6 +275,11 @@ impl ForceDoc {
             ForceDoc::Thelen2003Muscle(m) => m.applies_force,
             ForceDoc::PathActuator(p) => p.applies_force,
             ForceDoc::CoordinateActuator(c) => c.applies_force,
+            ForceDoc::Millard2012EquilibriumMuscle(m) => m.applies_force,
+            ForceDoc::CoordinateLimitForce(c) => c.applies_force,
+            ForceDoc::PathSpring(p) => p.applies_force,
+            ForceDoc::TorqueActuator(t) => t.applies_force,
+            ForceDoc::PointActuator(p) => p.applies_force,
         }
     }
 }

@@ -13,6 +13,7 @@ mod atomic;
 mod diagnostics;
 mod document;
 mod error;
+mod force_docs;
 mod read;
 mod storage;
 
@@ -20,6 +21,7 @@ pub use atomic::write_text_atomic;
 pub use diagnostics::{Diagnostic, Severity};
 pub use document::*;
 pub use error::OsimError;
+pub use force_docs::*;
 pub use read::{ReadOptions, parse_model, parse_quadrant, parse_wrap_method, read_model};
 pub use storage::{Table, TableFormat, TableWriter, format_number, read_table, write_csv, write_sto};
 

@@ -108,6 +108,8 @@ fn two_link(shoulder: ([f64; 3], [f64; 3]), elbow: ([f64; 3], [f64; 3])) -> Mode
         coordinate_actuators: Vec::new(),
         actuators: Vec::new(),
         point_masses: Vec::new(),
+        force_elements: Default::default(),
+        metabolics_probes: Vec::new(),
         names,
     }
 }

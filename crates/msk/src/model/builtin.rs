@@ -294,6 +294,7 @@ pub fn arm26_document() -> ModelDocument {
                 location: [-0.0011, -0.23559, 0.0943],
             },
         ],
+        probes: Vec::new(),
         diagnostics: Vec::new(),
     }
 }

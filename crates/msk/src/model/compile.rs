@@ -16,11 +16,14 @@ use exo_osim::{
 use nalgebra::{Matrix3, Vector3};
 
 use super::types::*;
+use crate::force::ForceElements;
 use crate::function::{CubicSpline, Function};
 use crate::ids::*;
-use crate::muscle::{Thelen2003, Thelen2003Params};
+use crate::muscle::{CurveCache, MuscleModel, Thelen2003, Thelen2003Params};
 use crate::path::wrap::{Quadrant, WrapMethod};
 use crate::spatial::Transform;
+
+mod forces;
 
 /// Why a document could not be compiled into a [`Model`]. Every variant names the source and
 /// the element (document element path where known, else a component path like `/bodyset/x`).
@@ -331,8 +334,11 @@ pub fn compile(doc: &ModelDocument) -> Result<Model, ModelError> {
         joints: joints.iter().map(|j: &Joint| j.name.clone()).collect(),
         ..Names::default()
     };
+    let mut force_elements = ForceElements::default();
+    let mut curve_cache = CurveCache::default();
     for f in &doc.forces {
         let actuator = ActuatorId::from_index(actuators.len());
+        let element = format!("/forceset/{}", f.name());
         match f {
             ForceDoc::Thelen2003Muscle(m) => {
                 let element =
@@ -378,7 +384,7 @@ pub fn compile(doc: &ModelDocument) -> Result<Model, ModelError> {
                 muscles.push(Muscle {
                     name: m.name.clone(),
                     path: path_id,
-                    model,
+                    model: MuscleModel::Thelen2003(model),
                     default_activation: m.default_activation,
                     default_fiber_length_m,
                     min_control: m.min_control.unwrap_or(m.minimum_activation),
@@ -428,6 +434,58 @@ pub fn compile(doc: &ModelDocument) -> Result<Model, ModelError> {
                 });
                 actuators.push(Actuator::CoordinateActuator(index));
             }
+            ForceDoc::Millard2012EquilibriumMuscle(m) => {
+                let element = if m.element_path.is_empty() { element } else { m.element_path.clone() };
+                let id = MuscleId::from_index(muscles.len());
+                let path_id = PathId::from_index(paths.len());
+                paths.push(geometry_path(
+                    &c,
+                    &m.name,
+                    PathOwner::Muscle(id),
+                    &m.path,
+                    &element,
+                    &body_id,
+                    &coord_id,
+                    &wrap_objects,
+                )?);
+                muscles.push(forces::millard_muscle(&c, m, &element, path_id, actuator, &mut curve_cache)?);
+                names.muscles.push(m.name.clone());
+                actuators.push(Actuator::Muscle(id));
+            }
+            ForceDoc::CoordinateLimitForce(l) => {
+                let coordinate = coord_id(&l.coordinate, &element)?;
+                let motion = coordinates[coordinate.index()].motion_type;
+                force_elements
+                    .coordinate_limit_forces
+                    .push(forces::coordinate_limit_force(&c, l, &element, coordinate, motion)?);
+                continue;
+            }
+            ForceDoc::PathSpring(sp) => {
+                let index = force_elements.path_springs.len();
+                let path_id = PathId::from_index(paths.len());
+                paths.push(geometry_path(
+                    &c,
+                    &sp.name,
+                    PathOwner::PathSpring(index),
+                    &sp.path,
+                    &element,
+                    &body_id,
+                    &coord_id,
+                    &wrap_objects,
+                )?);
+                force_elements.path_springs.push(forces::path_spring(sp, path_id));
+                continue;
+            }
+            ForceDoc::TorqueActuator(t) => {
+                let index = force_elements.body_actuators.len();
+                force_elements.body_actuators.push(forces::torque_actuator(&c, t, &element, &body_id, actuator)?);
+                actuators.push(Actuator::BodyActuator(index));
+            }
+            ForceDoc::PointActuator(pa) => {
+                let index = force_elements.body_actuators.len();
+                force_elements.body_actuators.push(forces::point_actuator(&c, pa, &element, &body_id, actuator)?);
+                actuators.push(Actuator::BodyActuator(index));
+            }
         }
         if names.actuators.contains(&f.name().to_string()) {
             return Err(c.invalid(
@@ -453,6 +511,8 @@ pub fn compile(doc: &ModelDocument) -> Result<Model, ModelError> {
         coordinate_actuators,
         actuators,
         point_masses: Vec::new(),
+        metabolics_probes: forces::metabolics_probes(&c, doc, &names)?,
+        force_elements,
         names,
     })
 }

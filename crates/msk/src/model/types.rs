@@ -1,10 +1,12 @@
 //! Element structs of the compiled model.
 #![allow(non_snake_case)]
 
+use crate::force::ForceElements;
 use crate::function::Function;
 use crate::ids::*;
-use crate::muscle::Thelen2003;
+use crate::muscle::MuscleModel;
 use crate::path::wrap::{Quadrant, WrapMethod};
+use crate::probe::UmbergerProbe;
 use crate::spatial::Transform;
 use nalgebra::{Matrix3, Vector3};
 
@@ -37,6 +39,10 @@ pub struct Model {
     pub actuators: Vec<Actuator>,
     /// Point masses added to bodies after loading (hand loads); already included in the bodies' mass properties.
     pub point_masses: Vec<PointMass>,
+    /// Coordinate limit forces, path springs, torque and point actuators.
+    pub force_elements: ForceElements,
+    /// The model's Umberger2010MuscleMetabolicsProbes (settings and per-muscle parameters).
+    pub metabolics_probes: Vec<UmbergerProbe>,
     /// Name tables for input and output.
     pub names: Names,
 }
@@ -222,6 +228,8 @@ pub enum PathOwner {
     Muscle(MuscleId),
     /// A path actuator.
     PathActuator(usize),
+    /// A path spring (index into `force_elements.path_springs`).
+    PathSpring(usize),
 }
 
 /// A geometry path: points and wraps, in order.
@@ -245,7 +253,7 @@ pub struct Muscle {
     /// Its path.
     pub path: PathId,
     /// The muscle model and its constants.
-    pub model: Thelen2003,
+    pub model: MuscleModel,
     /// Default activation (state).
     pub default_activation: f64,
     /// Default fibre length (state), m.
@@ -307,6 +315,8 @@ pub enum Actuator {
     PathActuator(usize),
     /// A coordinate actuator (index into `coordinate_actuators`).
     CoordinateActuator(usize),
+    /// A torque or point actuator (index into `force_elements.body_actuators`).
+    BodyActuator(usize),
 }
 
 /// A point mass rigidly fixed to a body (e.g. a load held in the hand).

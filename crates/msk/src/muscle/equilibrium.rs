@@ -37,10 +37,12 @@ pub struct Equilibrium {
 pub enum EquilibriumError {
     /// OpenSim's MuscleCannotEquilibrate.
     #[error(
-        "Thelen2003 fibre equilibrium: expected |force residual| < {tolerance_n} N within {iterations} \
+        "{muscle_model} fibre equilibrium: expected |force residual| < {tolerance_n} N within {iterations} \
          iterations, found {residual_n} N at fibre length {fiber_length_m} m (path length {path_length_m} m)"
     )]
     CannotEquilibrate {
+        /// The muscle model (OpenSim class name).
+        muscle_model: &'static str,
         /// Path length (m).
         path_length_m: f64,
         /// Last fibre length (m).
@@ -246,6 +248,7 @@ impl Thelen2003 {
             at_min = true;
         } else {
             return Err(EquilibriumError::CannotEquilibrate {
+                muscle_model: "Thelen2003Muscle",
                 path_length_m,
                 fiber_length_m: s.l_m,
                 residual_n: s.ferr,

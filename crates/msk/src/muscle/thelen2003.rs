@@ -167,8 +167,22 @@ pub struct MuscleState {
     pub pennation_angular_velocity_rad_per_s: f64,
     /// Tendon velocity l̇_T (m/s).
     pub tendon_velocity_m_per_s: f64,
-    /// Active fibre power -(active fibre force) l̇_M (W).
+    /// Passive elastic fibre force f_PE F_iso (N) (Millard: 0 when clamped; Thelen: the passive force).
+    pub passive_fiber_elastic_force_n: f64,
+    /// Fibre damping force F_iso β ṽ (N) (Millard2012 only; 0 for Thelen2003).
+    pub passive_fiber_damping_force_n: f64,
+    /// Active fibre power -(active fibre force + damping force) l̇_M (W).
     pub fiber_active_power_w: f64,
+    /// Fibre stiffness dF_M/dl_M (N/m) (Millard2012; NaN for Thelen2003, which does not compute it).
+    pub fiber_stiffness_n_per_m: f64,
+    /// Fibre stiffness along the tendon dF_M,AT/dl_M,AT (N/m) (Millard2012; NaN for Thelen2003).
+    pub fiber_stiffness_along_tendon_n_per_m: f64,
+    /// Tendon stiffness dF_T/dl_T (N/m) (Millard2012: infinite for a rigid tendon, 0 when clamped;
+    /// NaN for Thelen2003).
+    pub tendon_stiffness_n_per_m: f64,
+    /// Why the evaluation failed, if it did (e.g. the damped fibre-velocity Newton of
+    /// Millard2012 did not converge; OpenSim throws). The other fields are then not meaningful.
+    pub error: Option<super::MuscleEvalError>,
     /// True when the fibre state sits at l_M,min and would shorten further (velocities zeroed).
     pub fiber_state_clamped: bool,
     /// Derivative of the raw activation state (1/s).
@@ -411,7 +425,13 @@ impl Thelen2003 {
         out.fiber_velocity_along_tendon_m_per_s = v_m_at;
         out.pennation_angular_velocity_rad_per_s = dphi;
         out.tendon_velocity_m_per_s = v_t;
+        out.passive_fiber_elastic_force_n = passive;
+        out.passive_fiber_damping_force_n = 0.0;
         out.fiber_active_power_w = -active * v_m;
+        out.fiber_stiffness_n_per_m = f64::NAN;
+        out.fiber_stiffness_along_tendon_n_per_m = f64::NAN;
+        out.tendon_stiffness_n_per_m = f64::NAN;
+        out.error = None;
         out.fiber_state_clamped = clamped;
         out.activation_derivative_per_s = self.activation_derivative_clamped(a_c, excitation);
         out.fiber_length_derivative_m_per_s = v_m;

@@ -8,12 +8,31 @@ use super::wrap::parse_wrap_method;
 use super::xml::{Bound, N, Res, child, child_any, name_attr, set_items, text};
 use crate::document::*;
 
+/// OpenSim's contact force classes (Simbody and smooth contact models).
+fn is_contact_force(tag: &str) -> bool {
+    matches!(
+        tag,
+        "HuntCrossleyForce"
+            | "ElasticFoundationForce"
+            | "SmoothSphereHalfSpaceForce"
+            | "HuntCrossleyForce_smooth"
+            | "MeyerFregly2016Force"
+            | "AckermannvandenBogert2010Force"
+            | "EspositoMiller2018Force"
+    ) || tag.contains("Contact")
+}
+
 impl<'a, 'i> Reader<'a, 'i> {
     /// One ForceSet item; `Ok(None)` (with a warning) for unsupported force types.
     pub(crate) fn read_force(&mut self, f: N<'a, 'i>) -> Res<Option<ForceDoc>> {
         let tag = f.tag_name().name();
         match tag {
             "Thelen2003Muscle" => Ok(Some(ForceDoc::Thelen2003Muscle(self.read_thelen(f)?))),
+            "Millard2012EquilibriumMuscle" => Ok(Some(ForceDoc::Millard2012EquilibriumMuscle(self.read_millard(f)?))),
+            "CoordinateLimitForce" => Ok(Some(ForceDoc::CoordinateLimitForce(self.read_coordinate_limit_force(f)?))),
+            "PathSpring" => Ok(Some(ForceDoc::PathSpring(self.read_path_spring(f)?))),
+            "TorqueActuator" => Ok(Some(ForceDoc::TorqueActuator(self.read_torque_actuator(f)?))),
+            "PointActuator" => Ok(Some(ForceDoc::PointActuator(self.read_point_actuator(f)?))),
             "PathActuator" => {
                 let name = self.ctx.required_name(f)?;
                 let applies_force = self.applies_force(f)?;
@@ -47,7 +66,13 @@ impl<'a, 'i> Reader<'a, 'i> {
                 })))
             }
             _ => {
-                let what = if tag.contains("Muscle") { "muscle model" } else { "force type" };
+                let what = if tag.contains("Muscle") {
+                    "muscle model"
+                } else if is_contact_force(tag) {
+                    "contact force"
+                } else {
+                    "force type"
+                };
                 self.ctx.warn(
                     f,
                     format!("unsupported {what} {tag} '{}' ignored: its force is missing from the model", name_attr(f)),
@@ -58,7 +83,7 @@ impl<'a, 'i> Reader<'a, 'i> {
     }
 
     /// `appliesForce` (4.x), else `!isDisabled` (old files), else true.
-    fn applies_force(&self, f: N<'a, 'i>) -> Res<bool> {
+    pub(super) fn applies_force(&self, f: N<'a, 'i>) -> Res<bool> {
         if let Some(v) = self.ctx.opt_bool(f, &["appliesForce"])? {
             return Ok(v);
         }
@@ -147,7 +172,7 @@ impl<'a, 'i> Reader<'a, 'i> {
     }
 
     /// The GeometryPath of a muscle/actuator (`<= 20301`: MusclePointSet/MuscleWrapSet directly in the muscle).
-    fn read_path(&mut self, m: N<'a, 'i>, owner: &str) -> Res<GeometryPathDoc> {
+    pub(super) fn read_path(&mut self, m: N<'a, 'i>, owner: &str) -> Res<GeometryPathDoc> {
         let gp = child(m, "GeometryPath");
         let container = gp.unwrap_or(m);
         let pname = gp.map(name_attr).filter(|s| !s.is_empty()).unwrap_or("path");

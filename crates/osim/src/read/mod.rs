@@ -8,6 +8,7 @@
 //! in `exo-msk` does those).
 
 mod force;
+mod force_elements;
 mod function;
 mod joint;
 mod legacy;
@@ -282,6 +283,7 @@ impl<'a, 'i> Reader<'a, 'i> {
         }
 
         // everything else: unsupported components are listed, display-only content is skipped
+        let mut probes = Vec::new();
         for c in containers.iter().flat_map(|c| elements(*c)) {
             let tag = c.tag_name().name();
             match tag {
@@ -306,7 +308,19 @@ impl<'a, 'i> Reader<'a, 'i> {
                 | "attached_geometry"
                 | "FrameGeometry"
                 | "ModelVisualPreferences" => {}
-                "ConstraintSet" | "ContactGeometrySet" | "ControllerSet" | "ProbeSet" => {
+                "ProbeSet" => {
+                    for item in set_items(c) {
+                        if item.tag_name().name() == "Umberger2010MuscleMetabolicsProbe" {
+                            probes.push(crate::force_docs::ProbeDoc::Umberger2010(self.read_umberger_probe(item)?));
+                        } else {
+                            self.ctx.warn(
+                                item,
+                                format!("unsupported probe {} '{}' ignored", item.tag_name().name(), name_attr(item)),
+                            );
+                        }
+                    }
+                }
+                "ConstraintSet" | "ContactGeometrySet" | "ControllerSet" => {
                     for item in set_items(c) {
                         self.ctx.warn(
                             item,
@@ -346,6 +360,7 @@ impl<'a, 'i> Reader<'a, 'i> {
             joints,
             forces,
             markers,
+            probes,
             diagnostics: Vec::new(),
         })
     }
