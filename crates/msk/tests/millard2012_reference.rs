@@ -169,7 +169,9 @@ fn static_equilibrium_matches_opensim() {
                 // README: 1e-9 relative; values below 1e-3 N or 1e-6 m/s: 1e-9 absolute
                 let scale = match *q {
                     "fiber_velocity" if want.abs() < 1e-6 => 1.0,
-                    "tendon_force" | "active_fiber_force_along_tendon" | "passive_fiber_force"
+                    "tendon_force"
+                    | "active_fiber_force_along_tendon"
+                    | "passive_fiber_force"
                     | "passive_fiber_force_along_tendon"
                         if want.abs() < 1e-3 =>
                     {
@@ -272,11 +274,7 @@ fn random_states_match_opensim_in_six_variants() {
                     continue;
                 }
                 let got = value(q, s);
-                let e = if want.is_infinite() && got == want {
-                    0.0
-                } else {
-                    (got - want).abs() / want.abs().max(1.0)
-                };
+                let e = if want.is_infinite() && got == want { 0.0 } else { (got - want).abs() / want.abs().max(1.0) };
                 worst[k][v] = worst[k][v].max(e);
                 assert!(
                     e < *tol,
