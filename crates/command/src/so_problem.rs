@@ -44,6 +44,8 @@ pub enum SoVariableKind {
     PathActuator(usize),
     /// A coordinate actuator's control (index into `Model::coordinate_actuators`).
     CoordinateActuator(usize),
+    /// A torque or point actuator's control (index into `Model::force_elements.body_actuators`).
+    BodyActuator(usize),
     /// A reserve (index into the reserves given to [`SoAssembly::new`]).
     Reserve(usize),
 }
@@ -159,6 +161,8 @@ pub struct SoAssembly {
     passive_force: Vec<f64>,
     zero_mobility: Vec<f64>,
     id: InverseDynamics,
+    body_scratch: Vec<exo_msk::multibody::BodyForce>,
+    unit_force: Vec<f64>,
 }
 
 impl SoAssembly {
@@ -186,6 +190,10 @@ impl SoAssembly {
                 Actuator::CoordinateActuator(k) => {
                     let ca = &model.coordinate_actuators[k];
                     (SoVariableKind::CoordinateActuator(k), ca.applies_force, ca.min_control, ca.max_control)
+                }
+                Actuator::BodyActuator(k) => {
+                    let ba = &model.force_elements.body_actuators[k];
+                    (SoVariableKind::BodyActuator(k), ba.applies_force, ba.min_control, ba.max_control)
                 }
             };
             if applies {
@@ -224,6 +232,8 @@ impl SoAssembly {
             passive_force: vec![0.0; n_var],
             zero_mobility: vec![0.0; model.nq()],
             id: InverseDynamics::new(model),
+            body_scratch: vec![Default::default(); model.bodies.len()],
+            unit_force: vec![0.0; model.nq()],
         })
     }
 
@@ -402,6 +412,14 @@ impl SoAssembly {
                     self.optimal_force[j] = act.optimal_force;
                     for (k, &c) in self.free.iter().enumerate() {
                         self.a[k * n + j] = if c == act.coordinate { act.optimal_force } else { 0.0 };
+                    }
+                }
+                SoVariableKind::BodyActuator(k) => {
+                    let act = &model.force_elements.body_actuators[k];
+                    self.optimal_force[j] = act.optimal_force;
+                    act.unit_generalized_force(model, &ws.kin, &mut self.body_scratch, &mut self.unit_force);
+                    for (k, &c) in self.free.iter().enumerate() {
+                        self.a[k * n + j] = self.unit_force[c.index()] * act.optimal_force;
                     }
                 }
                 SoVariableKind::Reserve(r) => {

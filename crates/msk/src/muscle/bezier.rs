@@ -45,6 +45,7 @@ fn quintic(p: &[f64; 6], u: f64) -> f64 {
 }
 
 /// d/du of [`quintic`], in OpenSim's order (u⁴ formed as (u²)²).
+#[cfg(test)]
 #[inline]
 fn quintic_du(p: &[f64; 6], u: f64) -> f64 {
     let u2 = u * u;
@@ -58,6 +59,32 @@ fn quintic_du(p: &[f64; 6], u: f64) -> f64 {
         + p[5] * 5.0 * u4
 }
 
+/// Monomial coefficients of a quintic in Bernstein form: x(u) = Σ_k c_k u^k.
+fn monomial(p: &[f64; 6]) -> [f64; 6] {
+    [
+        p[0],
+        5.0 * (p[1] - p[0]),
+        10.0 * (p[0] - 2.0 * p[1] + p[2]),
+        10.0 * (-p[0] + 3.0 * p[1] - 3.0 * p[2] + p[3]),
+        5.0 * (p[0] - 4.0 * p[1] + 6.0 * p[2] - 4.0 * p[3] + p[4]),
+        -p[0] + 5.0 * p[1] - 10.0 * p[2] + 10.0 * p[3] - 5.0 * p[4] + p[5],
+    ]
+}
+
+/// Horner evaluation of Σ c_k u^k and of its derivative.
+#[inline(always)]
+fn horner(c: &[f64; 6], u: f64) -> f64 {
+    c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))))
+}
+
+#[inline(always)]
+fn horner_du(c: &[f64; 6], u: f64) -> f64 {
+    c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * (5.0 * c[5]))))
+}
+
+/// Buckets of the spline's knot lookup (uniform in x).
+const BUCKETS: usize = 256;
+
 /// The natural cubic interpolating spline (zero second derivative at both ends) of `u` against
 /// `x` through the samples `u_j = j/99`, `x_j = x(u_j)`: OpenSim's initial guess for `u(x)`.
 #[derive(Clone, Debug, PartialEq)]
@@ -66,6 +93,11 @@ struct GuessSpline {
     x: [f64; GUESS_SAMPLES],
     /// Per interval j: u = c0 + t(c1 + t(c2 + t c3)), t = x - x_j.
     c: [[f64; 4]; GUESS_SAMPLES - 1],
+    /// Per bucket of width (x_99 - x_0)/BUCKETS: the last interval starting at or before the
+    /// bucket's start (the interval search then only walks forward).
+    first: [u8; BUCKETS],
+    /// BUCKETS / (x_99 - x_0).
+    inv_width: f64,
 }
 
 impl GuessSpline {
@@ -108,54 +140,64 @@ impl GuessSpline {
                 (m[j + 1] - m[j]) / (6.0 * hj),
             ];
         }
-        Self { x, c }
+        let inv_width = BUCKETS as f64 / (x[n - 1] - x[0]);
+        let mut first = [0u8; BUCKETS];
+        let mut j = 0usize;
+        for (b, f) in first.iter_mut().enumerate() {
+            let start = x[0] + b as f64 / inv_width;
+            while j + 2 < n && x[j + 1] <= start {
+                j += 1;
+            }
+            // step back so that rounding in the bucket index can never skip an interval
+            *f = j.saturating_sub(1) as u8;
+        }
+        Self { x, c, first, inv_width }
     }
 
-    #[inline]
+    #[inline(always)]
     fn eval(&self, x: f64) -> f64 {
         // interval j with x_j <= x < x_{j+1} (clamped to the end intervals)
-        let mut lo = 0usize;
-        let mut hi = GUESS_SAMPLES - 1;
-        while hi - lo > 1 {
-            let mid = (lo + hi) / 2;
-            if self.x[mid] <= x {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
+        let b = ((x - self.x[0]) * self.inv_width) as usize;
+        let mut j = self.first[b.min(BUCKETS - 1)] as usize;
+        while j + 2 < GUESS_SAMPLES && self.x[j + 1] <= x {
+            j += 1;
         }
-        let t = x - self.x[lo];
-        let c = &self.c[lo];
+        let t = x - self.x[j];
+        let c = &self.c[j];
         c[0] + t * (c[1] + t * (c[2] + t * c[3]))
     }
 }
 
-/// One quintic Bézier section: control points and the spline guess of its inverse.
+/// One quintic Bézier section: control points, their monomial forms, and the spline guess of
+/// its inverse.
 #[derive(Clone, Debug, PartialEq)]
 struct Section {
     x: [f64; 6],
     y: [f64; 6],
+    /// Monomial coefficients of x(u) and y(u) (evaluated by Horner's rule).
+    cx: [f64; 6],
+    cy: [f64; 6],
     guess: Box<GuessSpline>,
 }
 
 impl Section {
     fn new(x: [f64; 6], y: [f64; 6]) -> Self {
-        Self { guess: Box::new(GuessSpline::new(&x)), x, y }
+        Self { guess: Box::new(GuessSpline::new(&x)), cx: monomial(&x), cy: monomial(&y), x, y }
     }
 
     /// The parameter u in [0, 1] with x(u) = x (OpenSim's Newton from the spline guess).
-    #[inline]
+    #[inline(always)]
     fn u_at(&self, x: f64) -> f64 {
         let mut u = self.guess.eval(x).clamp(0.0, 1.0);
-        let mut f = quintic(&self.x, u) - x;
+        let mut f = horner(&self.cx, u) - x;
         let mut iter = 0;
         while f.abs() > UTOL && iter < MAX_U_ITERATIONS {
-            let d = quintic_du(&self.x, u);
+            let d = horner_du(&self.cx, u);
             if d == 0.0 {
                 break;
             }
             u = (u - f / d).clamp(0.0, 1.0);
-            f = quintic(&self.x, u) - x;
+            f = horner(&self.cx, u) - x;
             iter += 1;
         }
         u
@@ -244,7 +286,7 @@ impl SegmentedCurve {
     }
 
     /// Value and first derivative at `x` (both from one Newton solve for u).
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: f64) -> (f64, f64) {
         if x < self.x0 {
             return (self.y0 + self.dydx0 * (x - self.x0), self.dydx0);
@@ -254,11 +296,11 @@ impl SegmentedCurve {
         }
         let s = self.section_at(x);
         let u = s.u_at(x);
-        (quintic(&s.y, u), quintic_du(&s.y, u) / quintic_du(&s.x, u))
+        (horner(&s.cy, u), horner_du(&s.cy, u) / horner_du(&s.cx, u))
     }
 
     /// Value at `x`.
-    #[inline]
+    #[inline(always)]
     pub fn value(&self, x: f64) -> f64 {
         if x < self.x0 {
             return self.y0 + self.dydx0 * (x - self.x0);
@@ -267,7 +309,7 @@ impl SegmentedCurve {
             return self.y1 + self.dydx1 * (x - self.x1);
         }
         let s = self.section_at(x);
-        quintic(&s.y, s.u_at(x))
+        horner(&s.cy, s.u_at(x))
     }
 
     /// The first section with X[0] <= x < X[5]; the last one at x = x1.
@@ -287,6 +329,18 @@ mod tests {
     use super::*;
 
     #[test]
+    fn monomial_form_is_the_bernstein_form() {
+        let p = [0.3, 0.35, 0.35, 0.9, 0.9, 1.2];
+        let c = monomial(&p);
+        for k in 0..=20 {
+            let u = k as f64 / 20.0;
+            assert!((horner(&c, u) - quintic(&p, u)).abs() < 1e-14, "{} vs {}", horner(&c, u), quintic(&p, u));
+            let d = quintic_du(&p, u);
+            assert!((horner_du(&c, u) - d).abs() < 1e-13 * d.abs().max(1.0), "{} vs {d}", horner_du(&c, u));
+        }
+    }
+
+    #[test]
     fn spline_guess_interpolates_its_samples() {
         let x = [0.0, 0.1, 0.1, 0.8, 0.8, 1.0];
         let g = GuessSpline::new(&x);
@@ -304,7 +358,8 @@ mod tests {
             let xq = k as f64 / 200.0;
             let s = c.section_at(xq);
             let u = s.u_at(xq);
-            assert!((quintic(&s.x, u) - xq).abs() <= UTOL, "x = {xq}");
+            assert!((horner(&s.cx, u) - xq).abs() <= UTOL, "x = {xq}");
+            assert!((quintic(&s.x, u) - xq).abs() <= 2.0 * UTOL, "x = {xq}");
         }
         // linear outside, continuous at the ends
         assert_eq!(c.eval(-1.0), (0.0, 0.0));
