@@ -387,3 +387,111 @@ pub fn raw_components(
         mechanical_work_w: part(MetabolicTerm::MechanicalWork),
     }
 }
+
+impl MetabolicInputs {
+    /// The inputs of `muscle` from its evaluated state `state` (after the dynamics stage) and its
+    /// `excitation`, for either muscle model: the clamped activation, the active fibre force
+    /// `a f_AL f_V F_iso` (without Millard's damping force), `l_M/l_opt`, `dl_M/dt` and f_AL
+    /// (spec metabolics-umberger.md; millard2012-muscle.md §11).
+    pub fn from_muscle(muscle: &exo_msk::model::Muscle, state: &exo_msk::muscle::MuscleState, excitation: f64) -> Self {
+        let p = muscle.model.params();
+        Self {
+            excitation,
+            activation: state.activation,
+            active_fiber_force_n: state.active_fiber_force_n,
+            normalized_fiber_length: state.normalized_fiber_length,
+            fiber_velocity_m_per_s: state.fiber_velocity_m_per_s,
+            optimal_fiber_length_m: p.optimal_fiber_length_m,
+            active_force_length_multiplier: state.active_force_length_multiplier,
+            max_contraction_velocity: p.max_contraction_velocity,
+        }
+    }
+}
+
+/// A model's Umberger2010MuscleMetabolicsProbe as the settings and per-muscle parameters of
+/// this module: what OpenSim computes for that probe.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelMetabolics {
+    /// The probe's name (`"default"` for [`ModelMetabolics::defaults`]).
+    pub name: String,
+    /// Its settings.
+    pub settings: UmbergerSettings,
+    /// By muscle id: the muscle's parameters, or `None` if the probe does not list it (then it
+    /// contributes nothing).
+    pub muscles: Vec<Option<UmbergerMuscleParams>>,
+    /// The listed muscles in the probe's set order (the order of its outputs).
+    pub listed: Vec<exo_msk::ids::MuscleId>,
+}
+
+impl ModelMetabolics {
+    /// OpenSim 4.6's defaults with every muscle listed at default parameters.
+    pub fn defaults(model: &exo_msk::Model) -> Self {
+        Self {
+            name: "default".into(),
+            settings: UmbergerSettings::default(),
+            muscles: vec![Some(UmbergerMuscleParams::default()); model.n_muscles()],
+            listed: (0..model.n_muscles()).map(exo_msk::ids::MuscleId::from_index).collect(),
+        }
+    }
+
+    /// The settings and parameters of one of the model's probes.
+    pub fn from_probe(model: &exo_msk::Model, probe: &exo_msk::probe::UmbergerProbe) -> Self {
+        let settings = UmbergerSettings {
+            activation_maintenance_rate_on: probe.activation_maintenance_rate_on,
+            shortening_rate_on: probe.shortening_rate_on,
+            basal_rate_on: probe.basal_rate_on,
+            mechanical_work_rate_on: probe.mechanical_work_rate_on,
+            enforce_minimum_heat_rate_per_muscle: probe.enforce_minimum_heat_rate_per_muscle,
+            aerobic_factor: probe.aerobic_factor,
+            basal_coefficient: probe.basal_coefficient,
+            basal_exponent: probe.basal_exponent,
+            muscle_effort_scaling_factor: probe.muscle_effort_scaling_factor,
+            use_bhargava_recruitment_model: probe.use_bhargava_recruitment_model,
+            include_negative_mechanical_work: probe.include_negative_mechanical_work,
+            forbid_negative_total_power: probe.forbid_negative_total_power,
+        };
+        let mut muscles = vec![None; model.n_muscles()];
+        for m in &probe.muscles {
+            muscles[m.muscle.index()] = Some(UmbergerMuscleParams {
+                specific_tension_pa: m.specific_tension_pa,
+                density_kg_per_m3: m.density_kg_per_m3,
+                ratio_slow_twitch_fibers: m.ratio_slow_twitch_fibers,
+                provided_muscle_mass_kg: m.provided_muscle_mass_kg,
+            });
+        }
+        Self { name: probe.name.clone(), settings, muscles, listed: probe.muscles.iter().map(|m| m.muscle).collect() }
+    }
+
+    /// The model's first enabled Umberger probe, if it has one.
+    pub fn from_model(model: &exo_msk::Model) -> Option<Self> {
+        model.metabolics_probes.iter().find(|p| p.enabled).map(|p| Self::from_probe(model, p))
+    }
+
+    /// OpenSim's probe outputs at one evaluated state: `[total, basal, each listed muscle's
+    /// total in set order]` in W (the probe's value when `report_total_metabolics_only` is
+    /// false; the first entry alone when it is true). `excitations` by actuator slot.
+    pub fn rates_w(
+        &self,
+        model: &exo_msk::Model,
+        states: &[exo_msk::muscle::MuscleState],
+        excitations: &[f64],
+        out: &mut Vec<f64>,
+    ) {
+        out.clear();
+        let basal = basal_rate_w(&self.settings, model.total_mass_kg());
+        out.push(basal);
+        out.push(basal);
+        for &id in &self.listed {
+            let m = id.index();
+            if let Some(params) = &self.muscles[m] {
+                let muscle = &model.muscles[m];
+                let p = muscle.model.params();
+                let mass = params.muscle_mass_kg(p.max_isometric_force_n, p.optimal_fiber_length_m);
+                let inputs = MetabolicInputs::from_muscle(muscle, &states[m], excitations[muscle.actuator.index()]);
+                let w = muscle_rates(&self.settings, params, mass, &inputs).total_w;
+                out[0] += w;
+                out.push(w);
+            }
+        }
+    }
+}
