@@ -43,7 +43,8 @@ pub struct AnalyzeCmd {
     /// A metabolics setting, by its OpenSim property name: `KEY=VALUE` for the probe
     /// (e.g. `aerobic_factor=1.5`, `use_Bhargava_recruitment_model=false`) or
     /// `MUSCLE.KEY=VALUE` / `all.KEY=VALUE` per muscle (`specific_tension`, `density`,
-    /// `ratio_slow_twitch_fibers`, `provided_muscle_mass`). Defaults: OpenSim 4.6's.
+    /// `ratio_slow_twitch_fibers`, `provided_muscle_mass`). Defaults: the model's own
+    /// Umberger2010MuscleMetabolicsProbe (only the muscles it lists count), else OpenSim 4.6's.
     #[arg(long = "metabolics-option", value_name = "KEY=VALUE")]
     metabolics_option: Vec<String>,
     /// Joint reaction loads on each joint's child body at the child joint frame origin:
@@ -260,7 +261,7 @@ pub fn run(cmd: AnalyzeCmd) -> CliResult<()> {
         }
     }
 
-    let (settings, muscle_params) = metabolics_settings(&model, &cmd.metabolics_option)?;
+    let (settings, muscle_params, listed) = metabolics_settings(&model, &cmd.metabolics_option)?;
     let basal = basal_rate_w(&settings, model.total_mass_kg());
     let masses: Vec<f64> = model
         .muscles
@@ -293,6 +294,11 @@ pub fn run(cmd: AnalyzeCmd) -> CliResult<()> {
         if cmd.metabolics {
             let mut total = basal;
             for (m, mu) in model.muscles.iter().enumerate() {
+                if !listed[m] {
+                    // not in the model's probe: contributes nothing
+                    per_muscle[m] = [0.0; 5];
+                    continue;
+                }
                 let s = &ws.muscles[m];
                 let p = mu.model.params();
                 let inputs = MetabolicInputs {
@@ -360,9 +366,18 @@ pub fn run(cmd: AnalyzeCmd) -> CliResult<()> {
 
 /// The probe settings and per-muscle parameters from `--metabolics-option` (OpenSim 4.6's
 /// defaults otherwise).
-fn metabolics_settings(model: &Model, options: &[String]) -> CliResult<(UmbergerSettings, Vec<UmbergerMuscleParams>)> {
-    let mut settings = UmbergerSettings::default();
-    let mut params = vec![UmbergerMuscleParams::default(); model.n_muscles()];
+/// Settings, per-muscle parameters and which muscles count: the model's own
+/// Umberger2010MuscleMetabolicsProbe if it has one (only the muscles it lists), else OpenSim
+/// 4.6's defaults for every muscle; then the command-line options.
+fn metabolics_settings(
+    model: &Model,
+    options: &[String],
+) -> CliResult<(UmbergerSettings, Vec<UmbergerMuscleParams>, Vec<bool>)> {
+    let probe = exo_analysis::metabolics::ModelMetabolics::from_model(model)
+        .unwrap_or_else(|| exo_analysis::metabolics::ModelMetabolics::defaults(model));
+    let listed: Vec<bool> = probe.muscles.iter().map(Option::is_some).collect();
+    let mut settings = probe.settings;
+    let mut params: Vec<UmbergerMuscleParams> = probe.muscles.iter().map(|p| p.unwrap_or_default()).collect();
     for opt in options {
         let (key, value) = opt
             .split_once('=')
@@ -386,5 +401,5 @@ fn metabolics_settings(model: &Model, options: &[String]) -> CliResult<(Umberger
             None => settings.set(key, value).map_err(err)?,
         }
     }
-    Ok((settings, params))
+    Ok((settings, params, listed))
 }
