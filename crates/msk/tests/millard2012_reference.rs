@@ -291,3 +291,19 @@ fn random_states_match_opensim_in_six_variants() {
     eprintln!("{clamped} clamped muscle-states");
     assert!(clamped > 20, "the slack-tendon variants exercise the clamp");
 }
+
+/// Static optimisation's optimal force (spec §11, calcInextensibleTendonActiveFiberForce):
+/// OpenSim 4.6 gives 481.879 N for TRIlong at elbow 1 rad, 0.5 rad/s, activation 0.7 (its
+/// pennation taken at the normalised fibre length; 474.666 N with the true one).
+#[test]
+fn static_optimization_force_matches_opensims_figure() {
+    let Some(shared) = shared() else { return };
+    let model = Model::from_document(&doc(&shared)).unwrap();
+    let mut ws = Workspace::new(&model);
+    realize_position(&model, &[0.0, 1.0], &mut ws);
+    realize_velocity(&model, &[0.0, 0.5], &mut ws);
+    let tri = &model.muscles[0];
+    let pw = &ws.paths[tri.path.index()];
+    let f = tri.model.inextensible_tendon_active_fiber_force(pw.length_m, pw.speed_m_per_s, 0.7);
+    assert!((f - 481.879).abs() < 5e-4, "{f}");
+}

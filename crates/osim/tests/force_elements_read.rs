@@ -80,14 +80,20 @@ fn passive_elements_and_body_actuators() {
     );
     let d = parse_model(&model(&forces, ""), "m.osim", &ReadOptions { strict: true }).unwrap();
     let Some(ForceDoc::CoordinateLimitForce(l)) = d.force("lim") else { panic!() };
-    assert_eq!((l.coordinate.as_str(), l.upper_limit, l.upper_stiffness, l.damping, l.transition), ("q", 45.0, 1.0, 0.001, 0.1));
+    assert_eq!(
+        (l.coordinate.as_str(), l.upper_limit, l.upper_stiffness, l.damping, l.transition),
+        ("q", 45.0, 1.0, 0.001, 0.1)
+    );
     let Some(ForceDoc::PathSpring(s)) = d.force("spring") else { panic!() };
     assert_eq!((s.resting_length, s.stiffness, s.dissipation, s.path.points.len()), (0.2, 100.0, 0.1, 2));
     let Some(ForceDoc::TorqueActuator(t)) = d.force("t") else { panic!() };
     assert_eq!((t.body_a.as_str(), t.body_b.as_str(), t.torque_is_global, t.optimal_force), ("b", "ground", true, 1.0));
     assert_eq!((t.min_control, t.max_control), (f64::NEG_INFINITY, f64::INFINITY));
     let Some(ForceDoc::PointActuator(p)) = d.force("p") else { panic!() };
-    assert_eq!((p.body.as_str(), p.direction, p.force_is_global, p.point_is_global), ("b", [1.0, 0.0, 0.0], true, false));
+    assert_eq!(
+        (p.body.as_str(), p.direction, p.force_is_global, p.point_is_global),
+        ("b", [1.0, 0.0, 0.0], true, false)
+    );
 }
 
 #[test]
