@@ -19,7 +19,7 @@ fn v4_fixture_reads_with_frames_composed_and_warnings_listed() {
     // unsupported components are listed by name, nothing else is
     let msgs: Vec<&str> = d.diagnostics.iter().map(|x| x.message.as_str()).collect();
     assert_eq!(msgs.len(), 2, "{msgs:?}");
-    assert!(msgs[0].contains("Millard2012EquilibriumMuscle") && msgs[0].contains("other_muscle"));
+    assert!(msgs[0].contains("Schutte1993Muscle_Deprecated") && msgs[0].contains("other_muscle"));
     assert!(msgs[1].contains("PrescribedController") && msgs[1].contains("ctrl"));
     assert!(d.diagnostics.iter().all(|x| x.severity == Severity::Warning && x.line > 0));
 

@@ -77,9 +77,22 @@ fn horner(c: &[f64; 6], u: f64) -> f64 {
     c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))))
 }
 
+#[cfg(test)]
 #[inline(always)]
 fn horner_du(c: &[f64; 6], u: f64) -> f64 {
     c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * (5.0 * c[5]))))
+}
+
+/// Σ c_k u^k and its derivative in one Horner pass.
+#[inline(always)]
+fn horner_with_du(c: &[f64; 6], u: f64) -> (f64, f64) {
+    let mut p = c[5];
+    let mut d = 0.0;
+    for k in (0..5).rev() {
+        d = d * u + p;
+        p = p * u + c[k];
+    }
+    (p, d)
 }
 
 /// Buckets of the spline's knot lookup (uniform in x).
@@ -185,22 +198,24 @@ impl Section {
         Self { guess: Box::new(GuessSpline::new(&x)), cx: monomial(&x), cy: monomial(&y), x, y }
     }
 
-    /// The parameter u in [0, 1] with x(u) = x (OpenSim's Newton from the spline guess).
+    /// The parameter u in [0, 1] with x(u) = x (OpenSim's Newton from the spline guess), and
+    /// dx/du there.
     #[inline(always)]
-    fn u_at(&self, x: f64) -> f64 {
+    fn u_at(&self, x: f64) -> (f64, f64) {
         let mut u = self.guess.eval(x).clamp(0.0, 1.0);
-        let mut f = horner(&self.cx, u) - x;
+        let (mut f, mut d) = horner_with_du(&self.cx, u);
+        f -= x;
         let mut iter = 0;
         while f.abs() > UTOL && iter < MAX_U_ITERATIONS {
-            let d = horner_du(&self.cx, u);
             if d == 0.0 {
                 break;
             }
             u = (u - f / d).clamp(0.0, 1.0);
-            f = horner(&self.cx, u) - x;
+            (f, d) = horner_with_du(&self.cx, u);
+            f -= x;
             iter += 1;
         }
-        u
+        (u, d)
     }
 }
 
@@ -295,8 +310,9 @@ impl SegmentedCurve {
             return (self.y1 + self.dydx1 * (x - self.x1), self.dydx1);
         }
         let s = self.section_at(x);
-        let u = s.u_at(x);
-        (horner(&s.cy, u), horner_du(&s.cy, u) / horner_du(&s.cx, u))
+        let (u, dx_du) = s.u_at(x);
+        let (y, dy_du) = horner_with_du(&s.cy, u);
+        (y, dy_du / dx_du)
     }
 
     /// Value at `x`.
@@ -309,7 +325,7 @@ impl SegmentedCurve {
             return self.y1 + self.dydx1 * (x - self.x1);
         }
         let s = self.section_at(x);
-        horner(&s.cy, s.u_at(x))
+        horner(&s.cy, s.u_at(x).0)
     }
 
     /// The first section with X[0] <= x < X[5]; the last one at x = x1.
@@ -337,6 +353,8 @@ mod tests {
             assert!((horner(&c, u) - quintic(&p, u)).abs() < 1e-14, "{} vs {}", horner(&c, u), quintic(&p, u));
             let d = quintic_du(&p, u);
             assert!((horner_du(&c, u) - d).abs() < 1e-13 * d.abs().max(1.0), "{} vs {d}", horner_du(&c, u));
+            let (v, dv) = horner_with_du(&c, u);
+            assert!((v - horner(&c, u)).abs() < 1e-15 && (dv - d).abs() < 1e-13 * d.abs().max(1.0));
         }
     }
 
@@ -357,7 +375,7 @@ mod tests {
         for k in 0..=200 {
             let xq = k as f64 / 200.0;
             let s = c.section_at(xq);
-            let u = s.u_at(xq);
+            let (u, _) = s.u_at(xq);
             assert!((horner(&s.cx, u) - xq).abs() <= UTOL, "x = {xq}");
             assert!((quintic(&s.x, u) - xq).abs() <= 2.0 * UTOL, "x = {xq}");
         }
