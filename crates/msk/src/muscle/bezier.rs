@@ -96,7 +96,7 @@ fn horner_with_du(c: &[f64; 6], u: f64) -> (f64, f64) {
 }
 
 /// Buckets of the spline's knot lookup (uniform in x).
-const BUCKETS: usize = 256;
+const BUCKETS: usize = 1024;
 
 /// The natural cubic interpolating spline (zero second derivative at both ends) of `u` against
 /// `x` through the samples `u_j = j/99`, `x_j = x(u_j)`: OpenSim's initial guess for `u(x)`.
@@ -223,6 +223,8 @@ impl Section {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SegmentedCurve {
     sections: Vec<Section>,
+    /// X[5] of every section (the section search reads only these).
+    ends: Vec<f64>,
     x0: f64,
     x1: f64,
     y0: f64,
@@ -276,6 +278,7 @@ impl SegmentedCurve {
             y1: last.1[5],
             dydx0,
             dydx1,
+            ends: sections.iter().map(|(x, _)| x[5]).collect(),
             sections: sections.iter().map(|(x, y)| Section::new(*x, *y)).collect(),
         }
     }
@@ -303,11 +306,8 @@ impl SegmentedCurve {
     /// Value and first derivative at `x` (both from one Newton solve for u).
     #[inline(always)]
     pub fn eval(&self, x: f64) -> (f64, f64) {
-        if x < self.x0 {
-            return (self.y0 + self.dydx0 * (x - self.x0), self.dydx0);
-        }
-        if x > self.x1 {
-            return (self.y1 + self.dydx1 * (x - self.x1), self.dydx1);
+        if !(x >= self.x0 && x <= self.x1) {
+            return self.extrapolate(x);
         }
         let s = self.section_at(x);
         let (u, dx_du) = s.u_at(x);
@@ -318,25 +318,35 @@ impl SegmentedCurve {
     /// Value at `x`.
     #[inline(always)]
     pub fn value(&self, x: f64) -> f64 {
-        if x < self.x0 {
-            return self.y0 + self.dydx0 * (x - self.x0);
-        }
-        if x > self.x1 {
-            return self.y1 + self.dydx1 * (x - self.x1);
+        if !(x >= self.x0 && x <= self.x1) {
+            return self.extrapolate(x).0;
         }
         let s = self.section_at(x);
         horner(&s.cy, s.u_at(x).0)
     }
 
-    /// The first section with X[0] <= x < X[5]; the last one at x = x1.
-    #[inline]
-    fn section_at(&self, x: f64) -> &Section {
-        for s in &self.sections {
-            if s.x[0] <= x && x < s.x[5] {
-                return s;
-            }
+    /// Outside the domain (or NaN): the linear continuation and its slope.
+    #[cold]
+    fn extrapolate(&self, x: f64) -> (f64, f64) {
+        if x < self.x0 {
+            (self.y0 + self.dydx0 * (x - self.x0), self.dydx0)
+        } else if x > self.x1 {
+            (self.y1 + self.dydx1 * (x - self.x1), self.dydx1)
+        } else {
+            (f64::NAN, f64::NAN)
         }
-        &self.sections[self.sections.len() - 1]
+    }
+
+    /// The first section with X[0] <= x < X[5] (x in the domain; sections are contiguous, so
+    /// the first whose end exceeds x); the last one at x = x1.
+    #[inline(always)]
+    fn section_at(&self, x: f64) -> &Section {
+        let last = self.ends.len() - 1;
+        let mut i = 0;
+        while i < last && x >= self.ends[i] {
+            i += 1;
+        }
+        &self.sections[i]
     }
 }
 
