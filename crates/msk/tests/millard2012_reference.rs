@@ -156,7 +156,7 @@ fn static_equilibrium_matches_opensim() {
         equilibrate_muscles(&model, &mut state, &mut ws).expect("equilibrium");
         realize_position(&model, &state.y[..nq], &mut ws);
         realize_velocity(&model, &state.y[nq..2 * nq], &mut ws);
-        realize_dynamics(&model, &state.y, &vec![r[c_a]; 6], &mut ws);
+        realize_dynamics(&model, &state.y, &[r[c_a]; 6], &mut ws);
         for (mi, name) in MUSCLES.iter().enumerate() {
             let s = &ws.muscles[mi];
             assert!(s.error.is_none());

@@ -17,6 +17,9 @@ const MAX_U_ITERATIONS: u32 = 20;
 /// Samples of the spline that gives Newton's initial guess.
 const GUESS_SAMPLES: usize = 100;
 
+/// The control points of one section: X[0..6] and Y[0..6].
+pub type ControlPoints = ([f64; 6], [f64; 6]);
+
 /// A curve parameter or corner construction that OpenSim rejects when it builds a curve.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{curve}: expected {expected}, found {found}")]
@@ -241,7 +244,7 @@ pub(crate) fn corner(
     (x0, y0, s0): (f64, f64, f64),
     (x1, y1, s1): (f64, f64, f64),
     c: f64,
-) -> Result<([f64; 6], [f64; 6]), CurveError> {
+) -> Result<ControlPoints, CurveError> {
     if !(0.0..=1.0).contains(&c) {
         return Err(CurveError { curve, expected: "a curviness in [0, 1]".into(), found: format!("{c}") });
     }
@@ -268,7 +271,7 @@ impl SegmentedCurve {
     /// A curve from its sections' control points `(X_i, Y_i)` (consecutive sections share end
     /// points); outside the domain it continues linearly from the end values with the end
     /// slopes `dydx0`, `dydx1`.
-    pub(crate) fn new(sections: &[([f64; 6], [f64; 6])], dydx0: f64, dydx1: f64) -> Self {
+    pub(crate) fn new(sections: &[ControlPoints], dydx0: f64, dydx1: f64) -> Self {
         let first = &sections[0];
         let last = &sections[sections.len() - 1];
         Self {
@@ -285,8 +288,8 @@ impl SegmentedCurve {
 
     /// The same curve with x and y swapped in every section (the inverse of a monotonic
     /// curve), with the given end values and slopes.
-    pub(crate) fn swapped(sections: &[([f64; 6], [f64; 6])], y0: f64, y1: f64, dydx0: f64, dydx1: f64) -> Self {
-        let swapped: Vec<([f64; 6], [f64; 6])> = sections.iter().map(|(x, y)| (*y, *x)).collect();
+    pub(crate) fn swapped(sections: &[ControlPoints], y0: f64, y1: f64, dydx0: f64, dydx1: f64) -> Self {
+        let swapped: Vec<ControlPoints> = sections.iter().map(|(x, y)| (*y, *x)).collect();
         let mut c = Self::new(&swapped, dydx0, dydx1);
         c.y0 = y0;
         c.y1 = y1;
@@ -299,7 +302,7 @@ impl SegmentedCurve {
     }
 
     /// Control points of every section, `(X_i, Y_i)`.
-    pub fn control_points(&self) -> Vec<([f64; 6], [f64; 6])> {
+    pub fn control_points(&self) -> Vec<ControlPoints> {
         self.sections.iter().map(|s| (s.x, s.y)).collect()
     }
 

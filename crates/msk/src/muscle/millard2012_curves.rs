@@ -3,7 +3,7 @@
 //! 135:021005, doi:10.1115/1.4023390; spec `millard2012-muscle.md` §3): active force-length,
 //! force-velocity, its inverse, passive fibre force-length and tendon force-length.
 
-use super::bezier::{CurveError, SegmentedCurve, corner};
+use super::bezier::{ControlPoints, CurveError, SegmentedCurve, corner};
 use super::{SIGNIFICANT_REAL, SQRT_EPS};
 
 /// `ActiveForceLengthCurve` properties (normalised fibre lengths l̃ = l_M/l_opt).
@@ -186,7 +186,7 @@ fn force_velocity_sections(
     p: &ForceVelocityParams,
     k_c: f64,
     k_e: f64,
-) -> Result<[([f64; 6], [f64; 6]); 4], CurveError> {
+) -> Result<[ControlPoints; 4], CurveError> {
     let (k_nc, k_iso, k_ne, f_emax) = (
         p.concentric_slope_near_vmax,
         p.isometric_slope,

@@ -28,7 +28,7 @@ mod model;
 mod pennation;
 mod thelen2003;
 
-pub use bezier::{CurveError, SegmentedCurve};
+pub use bezier::{ControlPoints, CurveError, SegmentedCurve};
 pub use curves::{FvInverse, FvInverseError};
 pub use equilibrium::{Equilibrium, EquilibriumError};
 pub use millard2012::{CurveCache, Millard2012, Millard2012Curves, Millard2012ParamError, Millard2012Params};

@@ -105,7 +105,7 @@ pub(super) fn coordinate_limit_force(
     motion: MotionType,
 ) -> Result<CoordinateLimitForce, ModelError> {
     // compute_dissipation_energy adds a state that only feeds OpenSim's energy reports
-    if !(l.transition > 0.0) {
+    if l.transition.is_nan() || l.transition <= 0.0 {
         return Err(c.invalid(element, "transition > 0", l.transition.to_string()));
     }
     let w = if motion == MotionType::Rotational { std::f64::consts::PI / 180.0 } else { 1.0 };
