@@ -172,6 +172,12 @@ pub fn realize_velocity(model: &Model, u: &[f64], ws: &mut Workspace) {
 /// (excitations of muscles, controls of path and coordinate actuators), gravity, and the
 /// applied generalised forces.
 pub fn realize_dynamics(model: &Model, y: &[f64], controls: &[f64], ws: &mut Workspace) {
+    realize_dynamics_impl(model, y, controls, ws, true);
+}
+
+/// [`realize_dynamics`]; `full` false skips muscle outputs no state derivative needs.
+#[inline(always)]
+fn realize_dynamics_impl(model: &Model, y: &[f64], controls: &[f64], ws: &mut Workspace, full: bool) {
     debug_assert!(ws.stage >= Stage::Velocity);
     let nq = model.nq();
     gravity_forces(model, &ws.kin, &mut ws.body_forces);
@@ -180,14 +186,18 @@ pub fn realize_dynamics(model: &Model, y: &[f64], controls: &[f64], ws: &mut Wor
         let id = MuscleId::from_index(m);
         let pw = &ws.paths[muscle.path.index()];
         let out = &mut ws.muscles[m];
-        muscle.model.evaluate(
+        let args = (
             pw.length_m,
             pw.speed_m_per_s,
             y[model.activation_index(id)],
             y[model.fiber_length_index(id)],
             controls[muscle.actuator.index()],
-            out,
         );
+        if full {
+            muscle.model.evaluate(args.0, args.1, args.2, args.3, args.4, out);
+        } else {
+            muscle.model.evaluate_state_derivatives(args.0, args.1, args.2, args.3, args.4, out);
+        }
         ws.path_tension_n[muscle.path.index()] = if muscle.applies_force { out.tendon_force_n } else { 0.0 };
     }
     for a in &model.path_actuators {
@@ -246,8 +256,10 @@ pub fn realize_acceleration(model: &Model, ws: &mut Workspace) -> Result<(), Eng
 /// (rigid-tendon muscles, path springs): elastic-tendon fibre velocities come from the force
 /// balance (thelen2003-muscle.md §4-§5, millard2012-muscle.md §7), where the path speed only
 /// gives the reported tendon velocity. The others are set to NaN, so those muscles' tendon
-/// velocities after this call are NaN; call [`realize_velocity`] for them. A muscle that cannot
-/// be evaluated (Millard's damped fibre-velocity Newton failing) is an error.
+/// velocities after this call are NaN; call [`realize_velocity`] for them. Muscle outputs no
+/// derivative depends on are skipped too (Millard2012: pennation angle and stiffnesses NaN);
+/// [`realize_dynamics`] computes them. A muscle that cannot be evaluated (Millard's damped
+/// fibre-velocity Newton failing) is an error.
 pub fn derivatives(
     model: &Model,
     y: &[f64],
@@ -265,7 +277,7 @@ pub fn derivatives(
         update_path_speed(model, p, &y[nq..2 * nq], &ws.kin, &mut ws.paths[p.index()]);
     }
     ws.stage = Stage::Velocity;
-    realize_dynamics(model, y, controls, ws);
+    realize_dynamics_impl(model, y, controls, ws, false);
     for (m, s) in ws.muscles.iter().enumerate() {
         if let Some(source) = s.error {
             if model.muscles[m].applies_force {

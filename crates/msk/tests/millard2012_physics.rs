@@ -328,3 +328,24 @@ fn inextensible_force_uses_opensims_normalised_pennation() {
     // a path too short for the fibre: no force
     assert_eq!(m.inextensible_tendon_active_fiber_force(0.143, 0.0, 1.0), 0.0);
 }
+
+/// The right-hand-side evaluation skips only outputs: every other field is bitwise the same.
+#[test]
+fn state_derivative_evaluation_is_the_full_evaluation_minus_outputs() {
+    for (name, m) in muscles() {
+        let p = *m.params();
+        for (lm, ldot, a, u) in [(0.9, -0.3, 0.2, 0.8), (1.1, 0.2, 0.7, 0.1), (0.5, 0.0, 1.0, 1.0)] {
+            let l = nominal_length(&m);
+            let mut full = MuscleState::default();
+            let mut fast = MuscleState::default();
+            m.evaluate(l, ldot, a, lm * p.optimal_fiber_length_m, u, &mut full);
+            m.evaluate_state_derivatives(l, ldot, a, lm * p.optimal_fiber_length_m, u, &mut fast);
+            assert!(fast.fiber_stiffness_n_per_m.is_nan() || fast.fiber_state_clamped, "{name}");
+            fast.pennation_angle_rad = full.pennation_angle_rad;
+            fast.fiber_stiffness_n_per_m = full.fiber_stiffness_n_per_m;
+            fast.fiber_stiffness_along_tendon_n_per_m = full.fiber_stiffness_along_tendon_n_per_m;
+            fast.tendon_stiffness_n_per_m = full.tendon_stiffness_n_per_m;
+            assert_eq!(format!("{fast:?}"), format!("{full:?}"), "{name}");
+        }
+    }
+}

@@ -402,6 +402,18 @@ impl Millard2012 {
         }
     }
 
+    /// [`Millard2012::pennation`] without the angle itself (NaN where it would need an asin).
+    #[inline(always)]
+    fn pennation_without_angle(&self, fiber_length_m: f64) -> Pennation {
+        if self.pennate && fiber_length_m > self.pennation_min_length_m {
+            let s = self.height_m / fiber_length_m;
+            if s < self.sin_max_pennation {
+                return Pennation { angle_rad: f64::NAN, sin: s, cos: (1.0 - s * s).sqrt() };
+            }
+        }
+        self.pennation(fiber_length_m)
+    }
+
     /// dφ/dl = -(h/l)/l / sqrt(1 - (h/l)²) (rad/m); 0 for a non-pennate muscle.
     #[inline]
     fn pennation_derivative(&self, l: f64) -> f64 {
@@ -488,6 +500,52 @@ impl Millard2012 {
         excitation: f64,
         out: &mut MuscleState,
     ) {
+        self.evaluate_impl(
+            path_length_m,
+            path_speed_m_per_s,
+            activation_state,
+            fiber_length_state_m,
+            excitation,
+            out,
+            true,
+        )
+    }
+
+    /// [`Millard2012::evaluate`] without the outputs no state derivative needs: the pennation
+    /// angle and the three stiffnesses are set to NaN (and the curves' slopes are not
+    /// computed). Every other field, and both derivatives, are bitwise those of `evaluate`.
+    pub fn evaluate_state_derivatives(
+        &self,
+        path_length_m: f64,
+        path_speed_m_per_s: f64,
+        activation_state: f64,
+        fiber_length_state_m: f64,
+        excitation: f64,
+        out: &mut MuscleState,
+    ) {
+        self.evaluate_impl(
+            path_length_m,
+            path_speed_m_per_s,
+            activation_state,
+            fiber_length_state_m,
+            excitation,
+            out,
+            false,
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn evaluate_impl(
+        &self,
+        path_length_m: f64,
+        path_speed_m_per_s: f64,
+        activation_state: f64,
+        fiber_length_state_m: f64,
+        excitation: f64,
+        out: &mut MuscleState,
+        full: bool,
+    ) {
         let p = &self.p;
         let c = &*self.curves;
         let f_iso = p.max_isometric_force_n;
@@ -508,17 +566,21 @@ impl Millard2012 {
         } else {
             self.clamp_fiber_length(self.fiber_length_from_tendon_length(path_length_m, p.tendon_slack_length_m))
         };
-        let pen = self.pennation(l_m);
+        let pen = if full { self.pennation(l_m) } else { self.pennation_without_angle(l_m) };
         let (sin_phi, cos_phi) = (pen.sin, pen.cos);
         let l_t = path_length_m - l_m * cos_phi;
         let l_norm = l_m / l_opt;
         let t_norm = l_t / p.tendon_slack_length_m;
-        let (f_pe, df_pe) = c.fiber_force_length.eval(l_norm);
-        let (f_al, df_al) = c.active_force_length.eval(l_norm);
+        let ((f_pe, df_pe), (f_al, df_al)) = if full {
+            (c.fiber_force_length.eval(l_norm), c.active_force_length.eval(l_norm))
+        } else {
+            ((c.fiber_force_length.value(l_norm), f64::NAN), (c.active_force_length.value(l_norm), f64::NAN))
+        };
 
         // velocities (§7, §8.2)
         let (f_t, mut k_t) = if elastic {
-            let (f, df) = c.tendon_force_length.eval(t_norm);
+            let (f, df) =
+                if full { c.tendon_force_length.eval(t_norm) } else { (c.tendon_force_length.value(t_norm), f64::NAN) };
             (f, df * f_iso / p.tendon_slack_length_m)
         } else {
             (f64::NAN, f64::INFINITY)
@@ -588,10 +650,15 @@ impl Millard2012 {
             passive_elastic = fpe;
             damping = fd;
             fiber_force = fm;
-            k_m = f_iso * (a_c * (df_al * (1.0 / l_opt)) * f_v + df_pe * (1.0 / l_opt));
-            let dphi_dl = if self.pennate { self.pennation_derivative(l_m) } else { 0.0 };
-            let dfmat_dlm = k_m * cos_phi - fm * sin_phi * dphi_dl;
-            k_m_at = dfmat_dlm * (1.0 / (cos_phi - l_m * sin_phi * dphi_dl));
+            if full {
+                k_m = f_iso * (a_c * (df_al * (1.0 / l_opt)) * f_v + df_pe * (1.0 / l_opt));
+                let dphi_dl = if self.pennate { self.pennation_derivative(l_m) } else { 0.0 };
+                let dfmat_dlm = k_m * cos_phi - fm * sin_phi * dphi_dl;
+                k_m_at = dfmat_dlm * (1.0 / (cos_phi - l_m * sin_phi * dphi_dl));
+            } else {
+                k_m = f64::NAN;
+                k_m_at = f64::NAN;
+            }
         }
         let passive = passive_elastic + damping;
         let tendon_force = if elastic { f_iso * f_t } else { fiber_force * cos_phi };

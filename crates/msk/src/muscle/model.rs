@@ -203,6 +203,34 @@ impl MuscleModel {
         }
     }
 
+    /// [`MuscleModel::evaluate`] for a right-hand side: the state derivatives and the tendon
+    /// force exactly as `evaluate` gives them, but outputs no derivative needs may be skipped
+    /// (Millard2012: pennation angle and stiffnesses NaN).
+    #[inline]
+    pub fn evaluate_state_derivatives(
+        &self,
+        path_length_m: f64,
+        path_speed_m_per_s: f64,
+        activation_state: f64,
+        fiber_length_state_m: f64,
+        excitation: f64,
+        out: &mut MuscleState,
+    ) {
+        match self {
+            MuscleModel::Thelen2003(m) => {
+                m.evaluate(path_length_m, path_speed_m_per_s, activation_state, fiber_length_state_m, excitation, out)
+            }
+            MuscleModel::Millard2012(m) => m.evaluate_state_derivatives(
+                path_length_m,
+                path_speed_m_per_s,
+                activation_state,
+                fiber_length_state_m,
+                excitation,
+                out,
+            ),
+        }
+    }
+
     /// Initial fibre equilibrium (OpenSim computeInitialFiberEquilibrium) at the path length
     /// and speed and the activation (clamped first). Millard2012 always solves the static
     /// problem (spec §10: 4.6 ignores the path speed there).
