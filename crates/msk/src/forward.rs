@@ -146,9 +146,23 @@ impl OdeSystem for EngineSystem<'_> {
     }
 }
 
-/// A new integrator sized for `model`.
+/// A new integrator sized for `model` (placeholder state slots left out of its error norm).
 pub fn integrator_for(model: &Model, settings: MersonSettings) -> Merson {
-    Merson::new(model.n_states(), ErrorGroups { nq: model.nq(), nu: model.nq() }, settings)
+    let mut m = Merson::new(model.n_states(), ErrorGroups { nq: model.nq(), nu: model.nq() }, settings);
+    // the state slots of muscles without an activation or fibre-length state (Millard's
+    // ignore_activation_dynamics / ignore_tendon_compliance) are not part of the error norm
+    let mut placeholders = Vec::new();
+    for (k, mu) in model.muscles.iter().enumerate() {
+        let id = crate::ids::MuscleId::from_index(k);
+        if !mu.model.has_activation_state() {
+            placeholders.push(model.activation_index(id));
+        }
+        if !mu.model.has_fiber_length_state() {
+            placeholders.push(model.fiber_length_index(id));
+        }
+    }
+    m.set_placeholder_states(&placeholders);
+    m
 }
 
 /// Integrates `state` from its time over `settings.duration_s`, calling `report(k, state, controls)`

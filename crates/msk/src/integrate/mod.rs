@@ -103,6 +103,11 @@ pub struct Merson {
     f4: Vec<f64>,
     ytmp: Vec<f64>,
     y1: Vec<f64>,
+    /// States that are placeholders (a muscle model without that state): left out of the
+    /// error norm, as the system they model does not have them.
+    placeholder: Vec<bool>,
+    /// Number of auxiliary (z) states that are not placeholders.
+    nz_real: usize,
     /// Counters since construction.
     pub stats: IntegratorStats,
 }
@@ -124,7 +129,20 @@ impl Merson {
             f4: v.clone(),
             ytmp: v.clone(),
             y1: v,
+            placeholder: vec![false; n],
+            nz_real: n.saturating_sub(groups.nq + groups.nu),
             stats: IntegratorStats::default(),
+        }
+    }
+
+    /// Marks states `indices` (in the z group) as placeholders: their derivative is always 0 and
+    /// they are left out of the error norm (e.g. the fibre-length slot of a rigid-tendon muscle).
+    pub fn set_placeholder_states(&mut self, indices: &[usize]) {
+        for &i in indices {
+            if i >= self.groups.nq + self.groups.nu && i < self.placeholder.len() && !self.placeholder[i] {
+                self.placeholder[i] = true;
+                self.nz_real -= 1;
+            }
         }
     }
 
@@ -165,7 +183,20 @@ impl Merson {
         let n = y0.len();
         let eq = rms(0..nq, false);
         let eu = rms(nq..nq + nu, true);
-        let ez = rms(nq + nu..n, true);
+        let ez = if self.nz_real == n - nq - nu {
+            rms(nq + nu..n, true)
+        } else {
+            // placeholders left out: RMS over the real auxiliary states only
+            let mut s = 0.0;
+            for i in nq + nu..n {
+                if !self.placeholder[i] {
+                    let w = if y0[i].abs() > 1.0 { 1.0 / y0[i].abs() } else { 1.0 };
+                    let x = e[i] * w;
+                    s += x * x;
+                }
+            }
+            if self.nz_real == 0 { 0.0 } else { (s / self.nz_real as f64).sqrt() }
+        };
         eq.max(eu).max(ez)
     }
 
@@ -299,6 +330,43 @@ mod tests {
             ydot[1] = -y[0];
             Ok(())
         }
+    }
+
+    /// Oscillator plus a decaying auxiliary state, optionally with a constant placeholder.
+    struct WithAux(bool);
+    impl OdeSystem for WithAux {
+        type Error = ();
+        fn derivatives(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ()> {
+            ydot[0] = y[1];
+            ydot[1] = -y[0];
+            ydot[2] = -3.0 * y[2];
+            if self.0 {
+                ydot[3] = 0.0;
+            }
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn placeholder_states_do_not_change_the_steps() {
+        let settings = MersonSettings { accuracy: 1e-6, ..Default::default() };
+        let groups = ErrorGroups { nq: 1, nu: 1 };
+        let mut plain = Merson::new(3, groups, settings);
+        let mut with = Merson::new(4, groups, settings);
+        with.set_placeholder_states(&[3]);
+        let (mut y3, mut y4) = ([1.0, 0.0, 2.0], [1.0, 0.0, 2.0, 0.7]);
+        let (mut t3, mut t4) = (0.0, 0.0);
+        plain.advance_to(&mut WithAux(false), &mut t3, &mut y3, 3.0).unwrap();
+        with.advance_to(&mut WithAux(true), &mut t4, &mut y4, 3.0).unwrap();
+        assert_eq!(plain.stats, with.stats);
+        assert_eq!(y3[..], y4[..3]);
+        assert_eq!(y4[3], 0.7);
+        // without the mark, the constant slot dilutes the z-group RMS and changes the steps
+        let mut unmarked = Merson::new(4, groups, settings);
+        let mut y = [1.0, 0.0, 2.0, 0.7];
+        let mut t = 0.0;
+        unmarked.advance_to(&mut WithAux(true), &mut t, &mut y, 3.0).unwrap();
+        assert_ne!(unmarked.stats, plain.stats);
     }
 
     #[test]
