@@ -630,32 +630,8 @@ impl Scenario {
                 }
             }
         }
-        let l = &self.loop_;
-        if !(positive(l.control_step_s) && l.control_step_s <= 0.1) {
-            return bad("loop.control_step_s", format!("expected 0 < h <= 0.1 s, found {}", l.control_step_s));
-        }
-        if !(l.kp >= 0.0 && l.kp.is_finite()) {
-            return bad("loop.kp", format!("expected a gain >= 0, found {}", l.kp));
-        }
-        if !(l.kv >= 0.0 && l.kv.is_finite()) {
-            return bad("loop.kv", format!("expected a gain >= 0, found {}", l.kv));
-        }
-        if !(l.min_activation >= 0.0 && l.min_activation < l.max_activation && l.max_activation <= 1.0) {
-            return bad(
-                "loop.min_activation",
-                format!("expected 0 <= min < max <= 1, found [{}, {}]", l.min_activation, l.max_activation),
-            );
-        }
-        if !(l.integrator_accuracy > 0.0 && l.integrator_accuracy < 1.0) {
-            return bad(
-                "loop.integrator_accuracy",
-                format!("expected a value in (0, 1), found {}", l.integrator_accuracy),
-            );
-        }
-        if let Some(d) = l.duration_s {
-            if !positive(d) {
-                return bad("loop.duration_s", format!("expected a time > 0 s, found {d}"));
-            }
+        if let Err((key, message)) = self.loop_settings().validate() {
+            return bad(&format!("loop.{key}"), message);
         }
         if let Some(groups) = &self.group {
             for (i, g) in groups.iter().enumerate() {
@@ -786,8 +762,34 @@ impl Scenario {
             _ => {}
         }
         if r.loop_.duration_s.is_none() {
-            let lp = self.build(base, Some(model.clone()), file)?;
-            r.loop_.duration_s = Some(lp.duration_s());
+            let mut longest: f64 = 0.0;
+            for (i, t) in self.reference.iter().enumerate() {
+                let d = match &t.motion {
+                    Motion::MinimumJerk { duration_s, .. } | Motion::Constant { duration_s, .. } => *duration_s,
+                    Motion::File { file: f, .. } => {
+                        let key = if self.reference.len() > 1 {
+                            format!("reference[{i}].file")
+                        } else {
+                            "reference.file".into()
+                        };
+                        let f = f.clone().ok_or_else(|| ScenarioError::Value {
+                            file: file.into(),
+                            key: key.clone(),
+                            message: "required when kind = \"file\"".into(),
+                        })?;
+                        let path = if f.is_absolute() { f } else { base.join(f) };
+                        let table = exo_osim::read_table(&path).map_err(|e| ScenarioError::Value {
+                            file: file.into(),
+                            key: key.clone(),
+                            message: e.to_string(),
+                        })?;
+                        let t = table.column_values("time").unwrap_or_default();
+                        t.last().copied().unwrap_or(0.0) - t.first().copied().unwrap_or(0.0)
+                    }
+                };
+                longest = longest.max(d);
+            }
+            r.loop_.duration_s = Some(longest);
         }
         Ok(r)
     }
@@ -805,14 +807,17 @@ impl Scenario {
             let c = model.names.coordinate(name).ok_or_else(|| {
                 value(
                     &format!("model.lock.{name}"),
-                    format!("no such coordinate (the model has: {})", model.names.coordinates.join(", ")),
+                    format!("no coordinate `{name}` (the model has: {})", model.names.coordinates.join(", ")),
                 )
             })?;
             model.lock_coordinate(c, Some(*v));
         }
         if self.model.load_kg > 0.0 {
             let b = model.names.body(&self.model.load_body).ok_or_else(|| {
-                value("model.load_body", format!("no such body (the model has: {})", model.names.bodies.join(", ")))
+                value(
+                    "model.load_body",
+                    format!("no body `{}` (the model has: {})", self.model.load_body, model.names.bodies.join(", ")),
+                )
             })?;
             model.add_point_mass(b, self.model.load_kg, Vector3::from(self.model.load_location_m));
         }
@@ -821,7 +826,7 @@ impl Scenario {
             model.names.coordinate(&s.coordinate).ok_or_else(|| {
                 value(
                     "suit.coordinate",
-                    format!("no such coordinate (the model has: {})", model.names.coordinates.join(", ")),
+                    format!("no coordinate `{}` (the model has: {})", s.coordinate, model.names.coordinates.join(", ")),
                 )
             })
         };
@@ -850,17 +855,7 @@ impl Scenario {
         } else {
             CableSuit::not_worn(suit_coordinate()?)
         };
-        let settings = LoopSettings {
-            kp: self.loop_.kp,
-            kv: self.loop_.kv,
-            control_step_s: self.loop_.control_step_s,
-            min_activation: self.loop_.min_activation,
-            max_activation: self.loop_.max_activation,
-            activation_inversion: self.loop_.activation_inversion,
-            integrator_accuracy: self.loop_.integrator_accuracy,
-            duration_s: self.loop_.duration_s,
-            ..LoopSettings::default()
-        };
+        let settings = self.loop_settings();
         let many = self.reference.len() > 1;
         let mut tracked = Vec::with_capacity(self.reference.len());
         for (i, r) in self.reference.iter().enumerate() {
@@ -868,7 +863,7 @@ impl Scenario {
             let coord = model.names.coordinate(&r.coordinate).ok_or_else(|| {
                 value(
                     &key("coordinate"),
-                    format!("no such coordinate (the model has: {})", model.names.coordinates.join(", ")),
+                    format!("no coordinate `{}` (the model has: {})", r.coordinate, model.names.coordinates.join(", ")),
                 )
             })?;
             let source: Box<dyn TrajectorySource> = match &r.motion {
@@ -935,7 +930,7 @@ impl Scenario {
             Some(j) => Some(model.names.joint(j).ok_or_else(|| {
                 value(
                     "analysis.reaction_joint",
-                    format!("no such joint (the model has: {})", model.names.joints.join(", ")),
+                    format!("no joint `{j}` (the model has: {})", model.names.joints.join(", ")),
                 )
             })?),
             None => tracked.first().map(|t| model.coordinates[t.coordinate.index()].joint),
@@ -944,6 +939,21 @@ impl Scenario {
         let lp = ClosedLoop::new(model, settings, tracked, devices)
             .map_err(|source| ScenarioError::Loop { file: file.into(), source })?;
         Ok(lp.with_name(&self.name).with_groups(groups).with_reaction_joint(reaction_joint))
+    }
+
+    /// The loop's settings from `[loop]`.
+    pub fn loop_settings(&self) -> LoopSettings {
+        LoopSettings {
+            kp: self.loop_.kp,
+            kv: self.loop_.kv,
+            control_step_s: self.loop_.control_step_s,
+            min_activation: self.loop_.min_activation,
+            max_activation: self.loop_.max_activation,
+            activation_inversion: self.loop_.activation_inversion,
+            integrator_accuracy: self.loop_.integrator_accuracy,
+            duration_s: self.loop_.duration_s,
+            ..LoopSettings::default()
+        }
     }
 
     fn controller(&self, model_load_kg: f64) -> Box<dyn DeviceController> {
