@@ -23,6 +23,7 @@ def build(path, case, locks, controls, default_control):
         m.getCoordinateSet().get(c).set_locked(True)
     acts = m.getActuators()
     pc = osim.PrescribedController()
+    used = []
     for i in range(acts.getSize()):
         name = acts.get(i).getName()
         if name in controls:
@@ -33,11 +34,12 @@ def build(path, case, locks, controls, default_control):
             v = default_control
         pc.addActuator(acts.get(i))
         pc.prescribeControlForActuator(name, osim.Constant(v))
+        used.append((name, v))
     unknown = set(controls) - {acts.get(i).getName() for i in range(acts.getSize())}
     if unknown:
         sys.exit(f'unknown actuator(s) in --control: {", ".join(sorted(unknown))}')
     m.addController(pc)
-    return m, m.initSystem()
+    return m, m.initSystem(), used
 
 
 def run_once(m, s0, accuracy, duration):
@@ -69,16 +71,11 @@ def main():
     for kv in a.control:
         k, _, v = kv.partition('=')
         controls[k] = float(v)
-    m, s0 = build(a.model, a.case, a.lock, controls, a.default_control)
+    m, s0, used = build(a.model, a.case, a.lock, controls, a.default_control)
     if a.write_controls:
-        acts = m.getActuators()
-        names = [acts.get(i).getName() for i in range(acts.getSize())]
-        pc = m.getControllerSet().get(m.getControllerSet().getSize() - 1)
-        values = [osim.PrescribedController.safeDownCast(pc).get_ControlFunctions(i).calcValue(osim.Vector(1, 0.0))
-                  for i in range(len(names))]
         with open(a.write_controls, 'w') as f:
-            f.write(','.join(['time'] + names) + '\n')
-            f.write(','.join(['0'] + [repr(v) for v in values]) + '\n')
+            f.write(','.join(['time'] + [n for n, _ in used]) + '\n')
+            f.write(','.join(['0'] + [repr(v) for _, v in used]) + '\n')
     for acc in (float(x) for x in a.accuracy.split(',')):
         for _ in range(a.warmup):
             run_once(m, s0, acc, a.duration)
