@@ -44,6 +44,8 @@ pub enum SoVariableKind {
     PathActuator(usize),
     /// A coordinate actuator's control (index into `Model::coordinate_actuators`).
     CoordinateActuator(usize),
+    /// A torque or point actuator's control (index into `Model::force_elements.body_actuators`).
+    BodyActuator(usize),
     /// A reserve (index into the reserves given to [`SoAssembly::new`]).
     Reserve(usize),
 }
@@ -174,6 +176,9 @@ pub struct SoAssembly {
     muscle_state: Vec<[f64; 5]>,
     zero_mobility: Vec<f64>,
     id: InverseDynamics,
+    body_scratch: Vec<exo_msk::multibody::BodyForce>,
+    /// per variable: the generalised force of a unit actuation (torque and point actuators).
+    body_columns: Vec<f64>,
 }
 
 impl SoAssembly {
@@ -213,6 +218,10 @@ impl SoAssembly {
                 Actuator::CoordinateActuator(k) => {
                     let ca = &model.coordinate_actuators[k];
                     (SoVariableKind::CoordinateActuator(k), ca.applies_force, ca.min_control, ca.max_control)
+                }
+                Actuator::BodyActuator(k) => {
+                    let ba = &model.force_elements.body_actuators[k];
+                    (SoVariableKind::BodyActuator(k), ba.applies_force, ba.min_control, ba.max_control)
                 }
             };
             let id = ActuatorId::from_index(i);
@@ -254,6 +263,8 @@ impl SoAssembly {
             muscle_state: vec![[0.0; 5]; n_var],
             zero_mobility: vec![0.0; model.nq()],
             id: InverseDynamics::new(model),
+            body_scratch: vec![Default::default(); model.bodies.len()],
+            body_columns: vec![0.0; n_var * model.nq()],
         })
     }
 
@@ -441,6 +452,17 @@ impl SoAssembly {
         let nq = model.nq();
         let n = self.variables.len();
         let tau = self.id.compute(model, &ws.kin, udot, &self.zero_mobility);
+        // torque and point actuators: generalised force of a unit actuation (J^T of the body force)
+        for (j, v) in self.variables.iter().enumerate() {
+            if let SoVariableKind::BodyActuator(ba) = v.kind {
+                model.force_elements.body_actuators[ba].unit_generalized_force(
+                    model,
+                    &ws.kin,
+                    &mut self.body_scratch,
+                    &mut self.body_columns[j * nq..(j + 1) * nq],
+                );
+            }
+        }
         for (k, &c) in self.free.iter().enumerate() {
             let mut passive = 0.0;
             for (j, v) in self.variables.iter().enumerate() {
@@ -467,6 +489,11 @@ impl SoAssembly {
                         let act = &model.coordinate_actuators[ca];
                         self.optimal_force[j] = act.optimal_force;
                         if c == act.coordinate { act.optimal_force } else { 0.0 }
+                    }
+                    SoVariableKind::BodyActuator(ba) => {
+                        let act = &model.force_elements.body_actuators[ba];
+                        self.optimal_force[j] = act.optimal_force;
+                        self.body_columns[j * nq + c.index()] * act.optimal_force
                     }
                     SoVariableKind::Reserve(r) => {
                         let res = self.reserves[r];
