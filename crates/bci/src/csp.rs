@@ -86,14 +86,15 @@ impl Csp {
         }
         let sum = &s[0] + &s[1];
         let chol = sum.clone().cholesky().ok_or_else(|| {
-            BciError::data("CSP", "the sum of the class covariances is not positive definite (rank < channels)".to_string())
+            BciError::data(
+                "CSP",
+                "the sum of the class covariances is not positive definite (rank < channels)".to_string(),
+            )
         })?;
         let l = chol.l();
         // M = L⁻¹ S0 L⁻ᵀ
-        let linv = l
-            .clone()
-            .try_inverse()
-            .ok_or_else(|| BciError::data("CSP", "singular Cholesky factor".to_string()))?;
+        let linv =
+            l.clone().try_inverse().ok_or_else(|| BciError::data("CSP", "singular Cholesky factor".to_string()))?;
         let mut mm = &linv * &s[0] * linv.transpose();
         mm = (&mm + mm.transpose()) * 0.5;
         let eig = SymmetricEigen::new(mm);

@@ -141,8 +141,9 @@ pub fn parse_edf(bytes: &[u8], path: &Path) -> BciResult<Recording> {
             let chunk = &bytes[off..off + s.spr * sample_bytes];
             off += s.spr * sample_bytes;
             if s.annotations {
-                parse_tals(chunk, &mut first_tal_of_record, &mut events)
-                    .map_err(|m| fmt_err(format!("signal {} (`{}`), data record {}: {m}", c + 1, s.info.label, rec + 1)))?;
+                parse_tals(chunk, &mut first_tal_of_record, &mut events).map_err(|m| {
+                    fmt_err(format!("signal {} (`{}`), data record {}: {m}", c + 1, s.info.label, rec + 1))
+                })?;
                 continue;
             }
             let (cal, o) = scal[c];

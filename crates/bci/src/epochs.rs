@@ -107,7 +107,13 @@ pub fn trials(rec: &Recording, classes: &[u16], fs_hz: f64) -> Vec<Trial> {
 
 /// Band-passes the channels `chans` of `rec`: zero-phase over each whole channel (spec §5.3) or
 /// causal from a zero state at sample 0 (§5.1), over the first `n` samples (all if `None`).
-pub fn band_pass(rec: &Recording, chans: &[usize], sos: &Sos, zero_phase: bool, n: Option<usize>) -> BciResult<Vec<Vec<f64>>> {
+pub fn band_pass(
+    rec: &Recording,
+    chans: &[usize],
+    sos: &Sos,
+    zero_phase: bool,
+    n: Option<usize>,
+) -> BciResult<Vec<Vec<f64>>> {
     chans
         .iter()
         .map(|&c| {

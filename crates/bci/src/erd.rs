@@ -67,12 +67,18 @@ pub fn erd_time_course(rec: &Recording, s: &ErdSettings) -> BciResult<ErdCurves>
     let all = trials(rec, &s.classes, fs);
     for &c in &s.classes {
         if !all.iter().any(|t| t.code == c) {
-            return Err(BciError::setting("--classes", format!("{}: no event with code {} ({c})", rec.source.display(), code_name(c))));
+            return Err(BciError::setting(
+                "--classes",
+                format!("{}: no event with code {} ({c})", rec.source.display(), code_name(c)),
+            ));
         }
     }
     let (b0, b1) = window_samples(s.baseline_s, fs);
     if b1 <= b0 {
-        return Err(BciError::setting("--baseline", format!("expected B0 < B1 by at least one sample, found {:?}", s.baseline_s)));
+        return Err(BciError::setting(
+            "--baseline",
+            format!("expected B0 < B1 by at least one sample, found {:?}", s.baseline_s),
+        ));
     }
     let (t0, t1) = match s.span_s {
         Some(sp) => window_samples(sp, fs),
@@ -88,7 +94,10 @@ pub fn erd_time_course(rec: &Recording, s: &ErdSettings) -> BciResult<ErdCurves>
         }
     };
     if t1 <= t0 {
-        return Err(BciError::setting("--span", format!("expected T0 < T1 by at least one sample, found offsets {t0}..{t1}")));
+        return Err(BciError::setting(
+            "--span",
+            format!("expected T0 < T1 by at least one sample, found offsets {t0}..{t1}"),
+        ));
     }
     let h = round_half_up(fs / 8.0);
     let m = (2 * h + 1) as f64;

@@ -84,7 +84,10 @@ pub fn offline_epochs(rec: &Recording, s: &DecoderSettings) -> BciResult<(Epochs
     let tr = trials(rec, &classes, fs);
     for c in classes {
         if !tr.iter().any(|t| t.code == c) {
-            return Err(BciError::setting("--classes", format!("{}: no event with code {} ({c})", rec.source.display(), code_name(c))));
+            return Err(BciError::setting(
+                "--classes",
+                format!("{}: no event with code {} ({c})", rec.source.display(), code_name(c)),
+            ));
         }
     }
     let y = band_pass(rec, &chans, &sos, true, None)?;
@@ -95,14 +98,23 @@ pub fn offline_epochs(rec: &Recording, s: &DecoderSettings) -> BciResult<(Epochs
 }
 
 /// Cross-validates CSP (K components) + LDA over `folds` folds of `epochs` (spec §9.2-§9.7).
-pub fn cross_validate(epochs: &Epochs, cue_s: &[f64], k: usize, folds: usize, shrinkage: Shrinkage) -> BciResult<Evaluation> {
+pub fn cross_validate(
+    epochs: &Epochs,
+    cue_s: &[f64],
+    k: usize,
+    folds: usize,
+    shrinkage: Shrinkage,
+) -> BciResult<Evaluation> {
     let classes = two_classes(&epochs.codes)?;
     let n = epochs.n_trials();
     if folds < 2 || folds > n {
         return Err(BciError::setting("--folds", format!("expected 2 ≤ F ≤ {n} (the trials), found {folds}")));
     }
     if k < 1 || k > epochs.n_channels {
-        return Err(BciError::setting("--csp", format!("expected 1 ≤ K ≤ {} (the channels), found {k}", epochs.n_channels)));
+        return Err(BciError::setting(
+            "--csp",
+            format!("expected 1 ≤ K ≤ {} (the channels), found {k}", epochs.n_channels),
+        ));
     }
     let t = epochs.n_samples;
     let mut out: Vec<Option<TrialOutcome>> = vec![None; n];
@@ -116,7 +128,10 @@ pub fn cross_validate(epochs: &Epochs, cue_s: &[f64], k: usize, folds: usize, sh
             if m < 2 {
                 return Err(BciError::data(
                     "cross-validation",
-                    format!("fold {f}: the training set has {m} trial(s) of class {} ({c}); at least 2 are needed", code_name(c)),
+                    format!(
+                        "fold {f}: the training set has {m} trial(s) of class {} ({c}); at least 2 are needed",
+                        code_name(c)
+                    ),
                 ));
             }
         }

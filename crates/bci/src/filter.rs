@@ -63,7 +63,11 @@ impl C {
     fn sqrt(self) -> C {
         let (x, y) = (self.re, self.im);
         if y == 0.0 {
-            return if x < 0.0 { C::new(0.0, (-x).sqrt().copysign(y)) } else { C::new(x.sqrt().abs(), 0.0f64.copysign(y)) };
+            return if x < 0.0 {
+                C::new(0.0, (-x).sqrt().copysign(y))
+            } else {
+                C::new(x.sqrt().abs(), 0.0f64.copysign(y))
+            };
         }
         if x == 0.0 {
             let r = if y.abs() >= 2.0 * f64::MIN_POSITIVE {
@@ -120,7 +124,8 @@ pub fn butter_bandpass(order: usize, lo_hz: f64, hi_hz: f64, fs_hz: f64) -> BciR
         .collect();
     // low-pass -> band-pass
     let wo2 = C::new(wo * wo, 0.0);
-    let p_lp: Vec<C> = proto.iter().map(|p| C::new(p.re * bw - p.im * 0.0, p.re * 0.0 + p.im * bw).div(C::new(2.0, 0.0))).collect();
+    let p_lp: Vec<C> =
+        proto.iter().map(|p| C::new(p.re * bw - p.im * 0.0, p.re * 0.0 + p.im * bw).div(C::new(2.0, 0.0))).collect();
     let roots: Vec<C> = p_lp.iter().map(|q| q.mul(*q).sub(wo2).sqrt()).collect();
     let mut analog: Vec<C> = p_lp.iter().zip(&roots).map(|(q, r)| q.add(*r)).collect();
     analog.extend(p_lp.iter().zip(&roots).map(|(q, r)| q.sub(*r)));
@@ -164,9 +169,15 @@ pub fn butter_bandpass(order: usize, lo_hz: f64, hi_hz: f64, fs_hz: f64) -> BciR
         let p2 = if p1.im == 0.0 {
             let reals: Vec<usize> = (0..plist.len()).filter(|&i| plist[i].im == 0.0).collect();
             let Some(j) = reals.iter().copied().min_by(|&a, &b| {
-                (1.0 - plist[a].abs()).abs().partial_cmp(&(1.0 - plist[b].abs()).abs()).unwrap_or(std::cmp::Ordering::Equal)
+                (1.0 - plist[a].abs())
+                    .abs()
+                    .partial_cmp(&(1.0 - plist[b].abs()).abs())
+                    .unwrap_or(std::cmp::Ordering::Equal)
             }) else {
-                return Err(BciError::data("filter design", "an unpaired real pole (internal inconsistency)".to_string()));
+                return Err(BciError::data(
+                    "filter design",
+                    "an unpaired real pole (internal inconsistency)".to_string(),
+                ));
             };
             plist.remove(j)
         } else {
@@ -215,8 +226,7 @@ fn cplxreal(z: &[C]) -> Vec<C> {
         }
         start = stop + 1;
     }
-    let mut out: Vec<C> =
-        zp.iter().zip(&zn).map(|(p, q)| p.add(q.conj()).div(C::new(2.0, 0.0))).collect();
+    let mut out: Vec<C> = zp.iter().zip(&zn).map(|(p, q)| p.add(q.conj()).div(C::new(2.0, 0.0))).collect();
     out.extend(zr);
     out
 }

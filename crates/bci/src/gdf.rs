@@ -179,12 +179,25 @@ pub fn parse_gdf(bytes: &[u8], path: &Path) -> BciResult<Recording> {
     let (header_bytes, n_records, num, den, ns) = if v2 {
         let h = r.u16(184, "header length (byte 184)")? as usize;
         let ns = r.u16(252, "number of channels (byte 252)")? as usize;
-        (h * 256, r.i64(236, "number of records (byte 236)")?, r.u32(244, "record duration")?, r.u32(248, "record duration")?, ns)
+        (
+            h * 256,
+            r.i64(236, "number of records (byte 236)")?,
+            r.u32(244, "record duration")?,
+            r.u32(248, "record duration")?,
+            ns,
+        )
     } else {
         let h = r.i64(184, "header length (byte 184)")?;
         let ns = r.u32(252, "number of channels (byte 252)")? as usize;
-        let h = usize::try_from(h).map_err(|_| fmt_err(format!("header length (byte 184): expected a byte count ≥ 256, found {h}")))?;
-        (h, r.i64(236, "number of records (byte 236)")?, r.u32(244, "record duration")?, r.u32(248, "record duration")?, ns)
+        let h = usize::try_from(h)
+            .map_err(|_| fmt_err(format!("header length (byte 184): expected a byte count ≥ 256, found {h}")))?;
+        (
+            h,
+            r.i64(236, "number of records (byte 236)")?,
+            r.u32(244, "record duration")?,
+            r.u32(248, "record duration")?,
+            ns,
+        )
     };
     if ns == 0 {
         return Err(fmt_err("number of channels (byte 252): expected at least 1, found 0".into()));
@@ -202,8 +215,11 @@ pub fn parse_gdf(bytes: &[u8], path: &Path) -> BciResult<Recording> {
     }
 
     // channel header, field-major: offset of field f for channel c = 256 + ns·(sizes before f) + c·size(f)
-    let sizes: &[usize] =
-        if v2 { &[16, 80, 6, 2, 8, 8, 8, 8, 68, 4, 4, 4, 4, 4, 12, 20] } else { &[16, 80, 8, 8, 8, 8, 8, 80, 4, 4, 32] };
+    let sizes: &[usize] = if v2 {
+        &[16, 80, 6, 2, 8, 8, 8, 8, 68, 4, 4, 4, 4, 4, 12, 20]
+    } else {
+        &[16, 80, 8, 8, 8, 8, 8, 80, 4, 4, 32]
+    };
     let field_at = |f: usize, c: usize| 256 + ns * sizes[..f].iter().sum::<usize>() + c * sizes[f];
     let (i_pmin, i_pmax, i_dmin, i_dmax, i_spr, i_type) = if v2 { (4, 5, 6, 7, 12, 13) } else { (3, 4, 5, 6, 8, 9) };
     let mut channels = Vec::with_capacity(ns);
@@ -228,7 +244,10 @@ pub fn parse_gdf(bytes: &[u8], path: &Path) -> BciResult<Recording> {
         let (digital_min, digital_max) = if v2 {
             (r.f64(field_at(i_dmin, c), &name("digital_min"))?, r.f64(field_at(i_dmax, c), &name("digital_max"))?)
         } else {
-            (r.i64(field_at(i_dmin, c), &name("digital_min"))? as f64, r.i64(field_at(i_dmax, c), &name("digital_max"))? as f64)
+            (
+                r.i64(field_at(i_dmin, c), &name("digital_min"))? as f64,
+                r.i64(field_at(i_dmax, c), &name("digital_max"))? as f64,
+            )
         };
         let s = r.u32(field_at(i_spr, c), &name("samples per record"))? as usize;
         let type_code = r.u32(field_at(i_type, c), &name("data type"))?;

@@ -115,18 +115,29 @@ pub struct IntentionReference {
 
 impl IntentionReference {
     /// A generator streaming `eeg` (the model's channels, by label) through a detector.
-    pub fn new(model: DecoderModel, detector: DetectorSettings, eeg: &Recording, settings: IntentionSettings) -> BciResult<Self> {
+    pub fn new(
+        model: DecoderModel,
+        detector: DetectorSettings,
+        eeg: &Recording,
+        settings: IntentionSettings,
+    ) -> BciResult<Self> {
         let idx = model.channels_in(eeg)?;
         for c in model.lda.classes {
             if !settings.targets.iter().any(|t| t.code == c) {
                 return Err(BciError::setting(
                     "targets",
-                    format!("the decoder's class {} ({c}) has no target in the class-to-motion mapping", crate::epochs::code_name(c)),
+                    format!(
+                        "the decoder's class {} ({c}) has no target in the class-to-motion mapping",
+                        crate::epochs::code_name(c)
+                    ),
                 ));
             }
         }
         if !(settings.latency_s.is_finite() && settings.latency_s >= 0.0) {
-            return Err(BciError::setting("latency_s", format!("expected a delay ≥ 0 s, found {}", settings.latency_s)));
+            return Err(BciError::setting(
+                "latency_s",
+                format!("expected a delay ≥ 0 s, found {}", settings.latency_s),
+            ));
         }
         if !(settings.movement_duration_s.is_finite() && settings.movement_duration_s > 0.0) {
             return Err(BciError::setting(

@@ -54,7 +54,8 @@ impl Lda {
         let mut counts = [0usize; 2];
         let mut gamma = [0.0; 2];
         for cls in 0..2 {
-            let group: Vec<&[f64]> = rows.iter().zip(is_class1).filter(|(_, c)| **c == (cls == 1)).map(|(r, _)| *r).collect();
+            let group: Vec<&[f64]> =
+                rows.iter().zip(is_class1).filter(|(_, c)| **c == (cls == 1)).map(|(r, _)| *r).collect();
             let nk = group.len();
             counts[cls] = nk;
             if nk < 2 {

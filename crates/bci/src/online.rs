@@ -56,7 +56,8 @@ impl DecoderModel {
             None => len,
         };
         let w = window_samples(s.window_s, fs);
-        let tr: Vec<_> = trials(train, &classes, fs).into_iter().filter(|t| t.cue_sample + w.1 <= n_tr as i64).collect();
+        let tr: Vec<_> =
+            trials(train, &classes, fs).into_iter().filter(|t| t.cue_sample + w.1 <= n_tr as i64).collect();
         for c in classes {
             let m = tr.iter().filter(|t| t.code == c).count();
             if m < 2 {
@@ -104,7 +105,10 @@ impl DecoderModel {
             .iter()
             .map(|l| {
                 rec.channels.iter().position(|c| &c.label == l).ok_or_else(|| {
-                    BciError::setting("--eeg", format!("{}: no channel labelled `{l}`, which the decoder uses", rec.source.display()))
+                    BciError::setting(
+                        "--eeg",
+                        format!("{}: no channel labelled `{l}`, which the decoder uses", rec.source.display()),
+                    )
                 })
             })
             .collect::<BciResult<_>>()?;
@@ -112,7 +116,11 @@ impl DecoderModel {
         if fs != self.fs_hz {
             return Err(BciError::setting(
                 "--eeg",
-                format!("{}: sampled at {fs} Hz, but the decoder was trained at {} Hz", rec.source.display(), self.fs_hz),
+                format!(
+                    "{}: sampled at {fs} Hz, but the decoder was trained at {} Hz",
+                    rec.source.display(),
+                    self.fs_hz
+                ),
             ));
         }
         Ok(idx)
@@ -181,7 +189,10 @@ impl OnlineDetector {
         let fs = model.fs_hz;
         let h = round_half_up(settings.hop_s * fs);
         if !(settings.hop_s.is_finite() && h >= 1) {
-            return Err(BciError::setting("--hop", format!("expected at least one sample (1/{fs} s), found {} s", settings.hop_s)));
+            return Err(BciError::setting(
+                "--hop",
+                format!("expected at least one sample (1/{fs} s), found {} s", settings.hop_s),
+            ));
         }
         let b = round_half_up(settings.baseline_len_s / settings.hop_s);
         if !(settings.baseline_len_s.is_finite() && b >= 1) {
@@ -191,10 +202,16 @@ impl OnlineDetector {
             ));
         }
         if !settings.threshold_pct.is_finite() {
-            return Err(BciError::setting("--threshold", format!("expected a number (%), found {}", settings.threshold_pct)));
+            return Err(BciError::setting(
+                "--threshold",
+                format!("expected a number (%), found {}", settings.threshold_pct),
+            ));
         }
         if !(settings.refractory_s.is_finite() && settings.refractory_s >= 0.0) {
-            return Err(BciError::setting("--refractory", format!("expected a time ≥ 0, found {}", settings.refractory_s)));
+            return Err(BciError::setting(
+                "--refractory",
+                format!("expected a time ≥ 0, found {}", settings.refractory_s),
+            ));
         }
         let (h, b) = (h as usize, b as usize);
         let l = model.window_len();
@@ -303,13 +320,24 @@ impl OnlineDetector {
             self.features[k] = (acc / l as f64).ln();
         }
         let d = self.model.lda.decision(&self.features);
-        Some(Detection { sample: n, detected_s: n as f64 / self.model.fs_hz, class: self.model.lda.class_of(d), decision: d, erd_pct: e })
+        Some(Detection {
+            sample: n,
+            detected_s: n as f64 / self.model.fs_hz,
+            class: self.model.lda.class_of(d),
+            decision: d,
+            erd_pct: e,
+        })
     }
 }
 
 /// Runs the detector over `rec` (the model's channels, by label) up to `stop_s` (samples
 /// `n < round(T·fs)`; all if `None`) and returns the detections (`exoloop bci online`).
-pub fn detect(model: &DecoderModel, settings: DetectorSettings, rec: &Recording, stop_s: Option<f64>) -> BciResult<Vec<Detection>> {
+pub fn detect(
+    model: &DecoderModel,
+    settings: DetectorSettings,
+    rec: &Recording,
+    stop_s: Option<f64>,
+) -> BciResult<Vec<Detection>> {
     let idx = model.channels_in(rec)?;
     let len = idx.iter().map(|&c| rec.n_samples(c)).min().unwrap_or(0);
     let l_eff = match stop_s {

@@ -90,7 +90,10 @@ impl Recording {
         if !(fs.is_finite() && fs > 0.0) {
             return Err(BciError::Format {
                 path: self.source.clone(),
-                message: format!("sampling rate of `{}`: expected a positive rate, found {fs}", self.channels[first].label),
+                message: format!(
+                    "sampling rate of `{}`: expected a positive rate, found {fs}",
+                    self.channels[first].label
+                ),
             });
         }
         Ok(fs)
@@ -125,7 +128,8 @@ pub fn parse_recording(bytes: &[u8], path: &Path) -> BciResult<Recording> {
     } else if bytes.starts_with(b"0       ") || bytes.starts_with(b"\xffBIOSEMI") {
         crate::edf::parse_edf(bytes, path)
     } else {
-        let head: String = bytes.iter().take(8).map(|&b| if b.is_ascii_graphic() || b == b' ' { b as char } else { '.' }).collect();
+        let head: String =
+            bytes.iter().take(8).map(|&b| if b.is_ascii_graphic() || b == b' ' { b as char } else { '.' }).collect();
         Err(BciError::Format {
             path: path.to_path_buf(),
             message: format!(

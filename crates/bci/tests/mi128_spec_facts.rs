@@ -91,7 +91,8 @@ fn erd_reference_table() {
         let v = &col.erd_pct;
         assert!((mean(v, 0.5, 2.5) - m1).abs() < 0.006, "{name}: mean 0.5-2.5 = {}", mean(v, 0.5, 2.5));
         assert!((mean(v, 1.0, 4.0) - m2).abs() < 0.006, "{name}: mean 1-4 = {}", mean(v, 1.0, 4.0));
-        let (i, m) = v.iter().enumerate().fold((0, f64::INFINITY), |(bi, bm), (i, &x)| if x < bm { (i, x) } else { (bi, bm) });
+        let (i, m) =
+            v.iter().enumerate().fold((0, f64::INFINITY), |(bi, bm), (i, &x)| if x < bm { (i, x) } else { (bi, bm) });
         assert!((m - mn).abs() < 0.006, "{name}: min {m}");
         assert!((e.time_s[i] - tmin).abs() < 0.001, "{name}: min at {}", e.time_s[i]);
     }
@@ -123,10 +124,15 @@ fn cross_validated_reference_results() {
 fn online_detector_informative_figures() {
     let Some(r) = mi128() else { return };
     let model = DecoderModel::fit(&r, &settings((8.0, 30.0), (0.5, 2.5), Shrinkage::None), None).unwrap();
-    let cues: Vec<(f64, u16)> =
-        r.events.iter().filter(|e| matches!(e.code, Some(774) | Some(780))).map(|e| (e.onset_s, e.code.unwrap())).collect();
+    let cues: Vec<(f64, u16)> = r
+        .events
+        .iter()
+        .filter(|e| matches!(e.code, Some(774) | Some(780)))
+        .map(|e| (e.onset_s, e.code.unwrap()))
+        .collect();
     let summary = |threshold: f64| {
-        let det = detect(&model, DetectorSettings { threshold_pct: threshold, ..Default::default() }, &r, None).unwrap();
+        let det =
+            detect(&model, DetectorSettings { threshold_pct: threshold, ..Default::default() }, &r, None).unwrap();
         let mut lat = Vec::new();
         let mut correct = 0;
         for d in &det {

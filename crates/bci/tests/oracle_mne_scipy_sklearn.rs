@@ -36,7 +36,10 @@ fn oracle() -> Option<&'static Oracle> {
     O.get_or_init(|| {
         let shared = exo_osim::shared_or_skip(module_path!())?;
         let Some(py) = python() else {
-            exo_osim::skip_or_fail(module_path!(), "the MNE/scipy/scikit-learn venv is missing (run .ci/setup.d/bci.sh)");
+            exo_osim::skip_or_fail(
+                module_path!(),
+                "the MNE/scipy/scikit-learn venv is missing (run .ci/setup.d/bci.sh)",
+            );
             return None;
         };
         let gdf = shared.join("data/eeg/MI128.gdf");
@@ -241,7 +244,8 @@ fn pipeline_matches_mne_csp_and_sklearn_lda_in_every_prediction() {
 fn chance_bound_matches_scipy_binom_ppf() {
     let Some(o) = oracle() else { return };
     for c in o.json["chance"].as_array().unwrap() {
-        let (n, k, q) = (c["n"].as_u64().unwrap() as usize, c["classes"].as_u64().unwrap() as usize, c["q"].as_u64().unwrap());
+        let (n, k, q) =
+            (c["n"].as_u64().unwrap() as usize, c["classes"].as_u64().unwrap() as usize, c["q"].as_u64().unwrap());
         assert_eq!(exo_bci::evaluate::chance_upper_95(n, k), q as f64 / n as f64, "n = {n}, {k} classes");
     }
 }

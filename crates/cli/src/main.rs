@@ -3,7 +3,9 @@
 //! names the file, element or column at fault, and leaves no half-written output.
 
 mod analyze;
+mod bci;
 mod common;
+mod eeg;
 mod forward;
 mod geometry;
 mod inverse_dynamics;
@@ -40,6 +42,10 @@ enum Command {
     Study(study::StudyCmd),
     /// One closed-loop simulation described by a scenario file.
     Run(study::RunCmd),
+    /// EEG files (GDF, EDF/EDF+, BDF): header, channels, events; export to CSV.
+    Eeg(eeg::EegCmd),
+    /// Brain-computer interface: ERD/ERS, cross-validated CSP + LDA, the online detector.
+    Bci(bci::BciCmd),
 }
 
 fn main() -> ExitCode {
@@ -53,6 +59,8 @@ fn main() -> ExitCode {
         Command::Analyze(c) => analyze::run(c),
         Command::Study(c) => study::run_study_cmd(c),
         Command::Run(c) => study::run_scenario_cmd(c),
+        Command::Eeg(c) => eeg::run(c),
+        Command::Bci(c) => bci::run(c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
