@@ -2,7 +2,7 @@
 //! conventions (§0): round half up, half-open windows `[A, B)` relative to an anchor sample.
 
 use crate::error::{BciError, BciResult};
-use crate::filter::{Sos, sosfilt, sosfiltfilt};
+use crate::filter::{Sos, sosfilt_many, sosfiltfilt_many};
 use crate::recording::Recording;
 
 /// `⌊x + 0.5⌋` (round half up, spec §0).
@@ -114,13 +114,9 @@ pub fn band_pass(
     zero_phase: bool,
     n: Option<usize>,
 ) -> BciResult<Vec<Vec<f64>>> {
-    chans
-        .iter()
-        .map(|&c| {
-            let x = &rec.data[c][..n.unwrap_or(rec.data[c].len()).min(rec.data[c].len())];
-            if zero_phase { sosfiltfilt(sos, x) } else { Ok(sosfilt(sos, x)) }
-        })
-        .collect()
+    let xs: Vec<&[f64]> =
+        chans.iter().map(|&c| &rec.data[c][..n.unwrap_or(rec.data[c].len()).min(rec.data[c].len())]).collect();
+    if zero_phase { sosfiltfilt_many(sos, &xs) } else { Ok(sosfilt_many(sos, &xs)) }
 }
 
 /// Epochs of several trials: `data[(trial·C + channel)·T + t]`.

@@ -309,6 +309,97 @@ pub fn sosfiltfilt(sos: &Sos, x: &[f64]) -> BciResult<Vec<f64>> {
     Ok(ext[e..e + l].to_vec())
 }
 
+/// Lanes filtered in lockstep by the multi-channel filters (the four recursions overlap in the
+/// processor; each lane's arithmetic is exactly the single-channel one).
+const LANES: usize = 4;
+
+/// [`sosfilt_in_place`] on up to four interleaved channels at once (`x[n][lane]`).
+fn sosfilt_lanes(sos: &Sos, x: &mut [[f64; LANES]], zi: &mut [[[f64; LANES]; 2]]) {
+    for v in x.iter_mut() {
+        let mut xc = *v;
+        for (s, u) in sos.sections.iter().zip(zi.iter_mut()) {
+            let mut y = [0.0; LANES];
+            for g in 0..LANES {
+                y[g] = s[0] * xc[g] + u[0][g];
+                u[0][g] = (s[1] * xc[g] - s[4] * y[g]) + u[1][g];
+                u[1][g] = s[2] * xc[g] - s[5] * y[g];
+            }
+            xc = y;
+        }
+        *v = xc;
+    }
+}
+
+/// Causal filtering of several channels from a zero state: the same numbers as [`sosfilt`] on
+/// each, computed four channels at a time.
+pub fn sosfilt_many(sos: &Sos, xs: &[&[f64]]) -> Vec<Vec<f64>> {
+    let mut out = Vec::with_capacity(xs.len());
+    for group in xs.chunks(LANES) {
+        let len = group.iter().map(|x| x.len()).max().unwrap_or(0);
+        let mut buf = vec![[0.0; LANES]; len];
+        for (g, x) in group.iter().enumerate() {
+            for (b, v) in buf.iter_mut().zip(x.iter()) {
+                b[g] = *v;
+            }
+        }
+        let mut zi = vec![[[0.0; LANES]; 2]; sos.sections.len()];
+        sosfilt_lanes(sos, &mut buf, &mut zi);
+        for (g, x) in group.iter().enumerate() {
+            out.push(buf[..x.len()].iter().map(|b| b[g]).collect());
+        }
+    }
+    out
+}
+
+/// Zero-phase filtering of several channels: the same numbers as [`sosfiltfilt`] on each,
+/// computed four equally long channels at a time.
+pub fn sosfiltfilt_many(sos: &Sos, xs: &[&[f64]]) -> BciResult<Vec<Vec<f64>>> {
+    let e = sosfiltfilt_edge(sos);
+    let mut out = Vec::with_capacity(xs.len());
+    for group in xs.chunks(LANES) {
+        let l = group[0].len();
+        if group.iter().any(|x| x.len() != l) {
+            for x in group {
+                out.push(sosfiltfilt(sos, x)?);
+            }
+            continue;
+        }
+        if l <= e {
+            return Err(BciError::data(
+                "zero-phase filter",
+                format!("the signal has {l} samples; sosfiltfilt's odd padding needs more than {e}"),
+            ));
+        }
+        let zi = sosfilt_zi(sos);
+        let mut ext = vec![[0.0; LANES]; l + 2 * e];
+        for (g, x) in group.iter().enumerate() {
+            let (x0, xl) = (x[0], x[l - 1]);
+            for k in 0..e {
+                ext[k][g] = 2.0 * x0 - x[e - k];
+            }
+            for (i, v) in x.iter().enumerate() {
+                ext[e + i][g] = *v;
+            }
+            for k in 1..=e {
+                ext[e + l + k - 1][g] = 2.0 * xl - x[l - 1 - k];
+            }
+        }
+        let scaled = |first: [f64; LANES]| -> Vec<[[f64; LANES]; 2]> {
+            zi.iter().map(|z| [first.map(|f| z[0] * f), first.map(|f| z[1] * f)]).collect()
+        };
+        let mut state = scaled(ext[0]);
+        sosfilt_lanes(sos, &mut ext, &mut state);
+        ext.reverse();
+        let mut state = scaled(ext[0]);
+        sosfilt_lanes(sos, &mut ext, &mut state);
+        ext.reverse();
+        for g in 0..group.len() {
+            out.push(ext[e..e + l].iter().map(|b| b[g]).collect());
+        }
+    }
+    Ok(out)
+}
+
 /// A causal filter that runs sample by sample (the online detector's band-pass): the same
 /// arithmetic as [`sosfilt`], state kept between calls.
 #[derive(Clone, Debug)]
@@ -438,6 +529,23 @@ mod tests {
             assert!(e.to_string().starts_with("--band:"), "{e}");
         }
         assert!(butter_bandpass(0, 8.0, 30.0, 128.0).unwrap_err().to_string().starts_with("--order:"));
+    }
+
+    #[test]
+    fn many_channels_at_once_are_bitwise_the_single_channel_filters() {
+        let sos = butter_bandpass(4, 8.0, 13.0, 128.0).unwrap();
+        let xs: Vec<Vec<f64>> = (0..6)
+            .map(|c| (0..700).map(|i| (((i * 7919 + c * 104_729) % 211) as f64 - 105.0) * 0.37).collect())
+            .collect();
+        let refs: Vec<&[f64]> = xs.iter().map(Vec::as_slice).collect();
+        let zp = sosfiltfilt_many(&sos, &refs).unwrap();
+        let ca = sosfilt_many(&sos, &refs);
+        for c in 0..6 {
+            let a = sosfiltfilt(&sos, &xs[c]).unwrap();
+            assert!(a.iter().zip(&zp[c]).all(|(p, q)| p.to_bits() == q.to_bits()), "zero-phase channel {c}");
+            let b = sosfilt(&sos, &xs[c]);
+            assert!(b.iter().zip(&ca[c]).all(|(p, q)| p.to_bits() == q.to_bits()), "causal channel {c}");
+        }
     }
 
     #[test]

@@ -107,24 +107,6 @@ impl SampleType {
             Self::I64 | Self::U64 | Self::F64 => 8,
         }
     }
-    /// The digital value stored in `b` (`b.len() == self.size()`).
-    fn decode(self, b: &[u8]) -> f64 {
-        let a2 = || [b[0], b[1]];
-        let a4 = || [b[0], b[1], b[2], b[3]];
-        let a8 = || [b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]];
-        match self {
-            Self::I8 => b[0] as i8 as f64,
-            Self::U8 => b[0] as f64,
-            Self::I16 => i16::from_le_bytes(a2()) as f64,
-            Self::U16 => u16::from_le_bytes(a2()) as f64,
-            Self::I32 => i32::from_le_bytes(a4()) as f64,
-            Self::U32 => u32::from_le_bytes(a4()) as f64,
-            Self::I64 => i64::from_le_bytes(a8()) as f64,
-            Self::U64 => u64::from_le_bytes(a8()) as f64,
-            Self::F32 => f32::from_le_bytes(a4()) as f64,
-            Self::F64 => f64::from_le_bytes(a8()),
-        }
-    }
 }
 
 /// Unit text of a GDF 2.x physical-dimension code (base unit `code & 0xFFE0`, decimal prefix
@@ -160,6 +142,50 @@ pub fn unit_of_code(code: u16) -> Option<String> {
     match code & 0xFFE0 {
         4256 => Some(format!("{prefix}V")),
         _ => None,
+    }
+}
+
+/// The physical samples of one channel: `spr` samples of `ty` at byte `ch_off` of every record.
+fn decode_channel(
+    records: &[u8],
+    record_bytes: usize,
+    ch_off: usize,
+    spr: usize,
+    ty: SampleType,
+    cal: f64,
+    off: f64,
+) -> Vec<f64> {
+    fn run<const N: usize>(
+        records: &[u8],
+        record_bytes: usize,
+        ch_off: usize,
+        spr: usize,
+        cal: f64,
+        off: f64,
+        f: impl Fn([u8; N]) -> f64,
+    ) -> Vec<f64> {
+        let mut d = Vec::with_capacity(records.len() / record_bytes * spr);
+        for rec in records.chunks_exact(record_bytes) {
+            for b in rec[ch_off..ch_off + spr * N].chunks_exact(N) {
+                let mut a = [0u8; N];
+                a.copy_from_slice(b);
+                d.push(f(a) * cal + off);
+            }
+        }
+        d
+    }
+    let (r, rb, co, s) = (records, record_bytes, ch_off, spr);
+    match ty {
+        SampleType::I8 => run::<1>(r, rb, co, s, cal, off, |a| a[0] as i8 as f64),
+        SampleType::U8 => run::<1>(r, rb, co, s, cal, off, |a| a[0] as f64),
+        SampleType::I16 => run::<2>(r, rb, co, s, cal, off, |a| i16::from_le_bytes(a) as f64),
+        SampleType::U16 => run::<2>(r, rb, co, s, cal, off, |a| u16::from_le_bytes(a) as f64),
+        SampleType::I32 => run::<4>(r, rb, co, s, cal, off, |a| i32::from_le_bytes(a) as f64),
+        SampleType::U32 => run::<4>(r, rb, co, s, cal, off, |a| u32::from_le_bytes(a) as f64),
+        SampleType::I64 => run::<8>(r, rb, co, s, cal, off, |a| i64::from_le_bytes(a) as f64),
+        SampleType::U64 => run::<8>(r, rb, co, s, cal, off, |a| u64::from_le_bytes(a) as f64),
+        SampleType::F32 => run::<4>(r, rb, co, s, cal, off, |a| f32::from_le_bytes(a) as f64),
+        SampleType::F64 => run::<8>(r, rb, co, s, cal, off, f64::from_le_bytes),
     }
 }
 
@@ -300,19 +326,15 @@ pub fn parse_gdf(bytes: &[u8], path: &Path) -> BciResult<Recording> {
             )));
         }
     };
-    let mut data: Vec<Vec<f64>> = spr.iter().map(|&s| Vec::with_capacity(s * n_records)).collect();
-    let scal: Vec<(f64, f64)> = channels.iter().map(ChannelInfo::scaling).collect();
-    let mut off = header_bytes;
-    for _ in 0..n_records {
-        for c in 0..ns {
-            let size = types[c].size();
-            let (cal, o) = scal[c];
-            let d = &mut data[c];
-            for chunk in bytes[off..off + spr[c] * size].chunks_exact(size) {
-                d.push(types[c].decode(chunk) * cal + o);
-            }
-            off += spr[c] * size;
-        }
+    // decode channel by channel (the type match hoisted out of the sample loop)
+    let mut data: Vec<Vec<f64>> = Vec::with_capacity(ns);
+    let mut ch_off = 0;
+    for c in 0..ns {
+        let (cal, o) = channels[c].scaling();
+        let rec = &bytes[header_bytes..data_end];
+        let d = decode_channel(rec, record_bytes, ch_off, spr[c], types[c], cal, o);
+        ch_off += spr[c] * types[c].size();
+        data.push(d);
     }
     let duration_s = (n_records as f64 * num as f64) / den as f64;
 
