@@ -148,3 +148,51 @@ pub fn erd_time_course(rec: &Recording, s: &ErdSettings) -> BciResult<ErdCurves>
     }
     Ok(ErdCurves { time_s: (t0..t1).map(|n| n as f64 / fs).collect(), columns, trials_per_class: per_class })
 }
+
+/// ERD/ERS time-frequency maps: [`erd_time_course`] in each of several bands.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ErdMap {
+    /// Row times relative to the cue, s.
+    pub time_s: Vec<f64>,
+    /// The bands, Hz (map rows).
+    pub bands_hz: Vec<(f64, f64)>,
+    /// One panel per class and channel (the columns of [`ErdCurves`], in that order): ERD %,
+    /// `erd_pct[band][time]`.
+    pub panels: Vec<ErdPanel>,
+}
+
+/// One class and channel of an [`ErdMap`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ErdPanel {
+    /// The class code.
+    pub code: u16,
+    /// The channel label.
+    pub channel: String,
+    /// ERD %, one row per band.
+    pub erd_pct: Vec<Vec<f64>>,
+}
+
+/// Time-frequency ERD/ERS maps (baseline-normalised per band) over `bands_hz`, with the other
+/// settings of `s` (its `band_hz` is ignored).
+pub fn erd_map(rec: &Recording, s: &ErdSettings, bands_hz: &[(f64, f64)]) -> BciResult<ErdMap> {
+    if bands_hz.is_empty() {
+        return Err(BciError::setting("bands", "expected at least one band, found none"));
+    }
+    let mut panels: Vec<ErdPanel> = Vec::new();
+    let mut time_s = Vec::new();
+    for (b, &band) in bands_hz.iter().enumerate() {
+        let c = erd_time_course(rec, &ErdSettings { band_hz: band, ..s.clone() })?;
+        if b == 0 {
+            time_s = c.time_s;
+            panels = c
+                .columns
+                .iter()
+                .map(|col| ErdPanel { code: col.code, channel: col.channel.clone(), erd_pct: Vec::new() })
+                .collect();
+        }
+        for (p, col) in panels.iter_mut().zip(c.columns) {
+            p.erd_pct.push(col.erd_pct);
+        }
+    }
+    Ok(ErdMap { time_s, bands_hz: bands_hz.to_vec(), panels })
+}

@@ -101,6 +101,8 @@ impl Movement {
 #[derive(Clone, Debug)]
 pub struct IntentionReference {
     detector: OnlineDetector,
+    /// The detector as built (for [`IntentionReference::reset`]).
+    initial: OnlineDetector,
     /// The model's channels of the stream, sample-major would copy; kept per channel.
     eeg: Vec<Vec<f64>>,
     fs_hz: f64,
@@ -149,15 +151,19 @@ impl IntentionReference {
         let data: Vec<Vec<f64>> = idx.iter().map(|&c| eeg.data[c].clone()).collect();
         let len = data.iter().map(Vec::len).min().unwrap_or(0);
         let c = data.len();
+        let detector = OnlineDetector::new(model, detector)?;
+        // at most one detection per update: reserve so that sampling never allocates
+        let cap = len / detector.hop_samples() + 1;
         Ok(IntentionReference {
-            detector: OnlineDetector::new(model, detector)?,
+            initial: detector.clone(),
+            detector,
             eeg: data,
             fs_hz,
             next_sample: 0,
             settings,
-            detections: Vec::new(),
-            movements: Vec::new(),
-            pending: Default::default(),
+            detections: Vec::with_capacity(cap),
+            movements: Vec::with_capacity(cap),
+            pending: std::collections::VecDeque::with_capacity(cap),
             frame: vec![0.0; c],
             duration_s: len as f64 / fs_hz,
         })
@@ -186,6 +192,15 @@ impl IntentionReference {
     /// The detector's latest ERD statistic, % (`None` before its first baseline).
     pub fn last_erd_pct(&self) -> Option<f64> {
         self.detector.last_erd_pct()
+    }
+
+    /// Back to time 0: the detector at zero state, no detections or movements (capacity kept).
+    pub fn reset(&mut self) {
+        self.detector.clone_from(&self.initial);
+        self.next_sample = 0;
+        self.detections.clear();
+        self.movements.clear();
+        self.pending.clear();
     }
 
     /// The reference at `t_s`, from EEG samples `n ≤ t_s·fs` only. Times may be asked in any

@@ -247,6 +247,11 @@ impl OnlineDetector {
         &self.settings
     }
 
+    /// The hop H, samples.
+    pub fn hop_samples(&self) -> usize {
+        self.h
+    }
+
     /// Samples pushed so far.
     pub fn samples_seen(&self) -> usize {
         self.n
@@ -359,4 +364,70 @@ pub fn detect(
         }
     }
     Ok(out)
+}
+
+/// A detection set against the cues: which cue (if any) it followed, how late, and whether it
+/// decoded that cue's class.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DetectionOutcome {
+    /// The detection.
+    pub detection: Detection,
+    /// The latest cue at or before it within the window: (index into the cues, latency s).
+    pub after_cue: Option<(usize, f64)>,
+    /// Whether its class is that cue's class (`None` when it follows no cue).
+    pub correct: Option<bool>,
+}
+
+/// Detections against cues (spec §13.3's counts): how many, how many within `window_s` after a
+/// cue, their latencies and how many of those decoded the cue's class.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CueSummary {
+    /// Every detection with its cue.
+    pub outcomes: Vec<DetectionOutcome>,
+    /// Detections within the window after a cue.
+    pub n_after_cue: usize,
+    /// Of those, how many decoded the cue's class.
+    pub n_correct: usize,
+    /// Detections elsewhere (false alarms).
+    pub n_elsewhere: usize,
+    /// Cues followed by at least one detection within the window.
+    pub n_cues_detected: usize,
+    /// Median latency of the detections after cues, s (`None` if there are none).
+    pub median_latency_s: Option<f64>,
+}
+
+/// Sets `detections` against `cues` (onset s, code; in time order): each detection is
+/// attributed to the latest cue at or before it if it lies within `window_s` of it.
+pub fn match_cues(detections: &[Detection], cues: &[(f64, u16)], window_s: f64) -> CueSummary {
+    let mut outcomes = Vec::with_capacity(detections.len());
+    let mut lat = Vec::new();
+    let mut detected = vec![false; cues.len()];
+    let mut n_correct = 0;
+    for d in detections {
+        let k = cues.partition_point(|(c, _)| *c <= d.detected_s);
+        let after = k.checked_sub(1).map(|i| (i, d.detected_s - cues[i].0)).filter(|(_, l)| *l <= window_s);
+        let correct = after.map(|(i, _)| d.class == cues[i].1);
+        if let Some((i, l)) = after {
+            lat.push(l);
+            detected[i] = true;
+            if correct == Some(true) {
+                n_correct += 1;
+            }
+        }
+        outcomes.push(DetectionOutcome { detection: *d, after_cue: after, correct });
+    }
+    lat.sort_by(f64::total_cmp);
+    let median_latency_s = match lat.len() {
+        0 => None,
+        n if n % 2 == 1 => Some(lat[n / 2]),
+        n => Some((lat[n / 2 - 1] + lat[n / 2]) / 2.0),
+    };
+    CueSummary {
+        n_after_cue: lat.len(),
+        n_correct,
+        n_elsewhere: detections.len() - lat.len(),
+        n_cues_detected: detected.iter().filter(|&&b| b).count(),
+        median_latency_s,
+        outcomes,
+    }
 }

@@ -6,7 +6,7 @@ use exo_bci::epochs::code_name;
 use exo_bci::erd::{ErdSettings, erd_time_course};
 use exo_bci::evaluate::{DecoderSettings, evaluate};
 use exo_bci::lda::Shrinkage;
-use exo_bci::online::{DecoderModel, DetectorSettings, detect};
+use exo_bci::online::{DecoderModel, DetectorSettings, detect, match_cues};
 use exo_bci::{Recording, read_recording};
 
 fn mi128() -> Option<Recording> {
@@ -133,23 +133,13 @@ fn online_detector_informative_figures() {
     let summary = |threshold: f64| {
         let det =
             detect(&model, DetectorSettings { threshold_pct: threshold, ..Default::default() }, &r, None).unwrap();
-        let mut lat = Vec::new();
-        let mut correct = 0;
-        for d in &det {
-            if let Some((c, code)) = cues.iter().rev().find(|(c, _)| *c <= d.detected_s && d.detected_s - c <= 6.5) {
-                lat.push(d.detected_s - c);
-                if d.class == *code {
-                    correct += 1;
-                }
-            }
-        }
-        lat.sort_by(f64::total_cmp);
-        (det.len(), lat.len(), correct, lat)
+        let m = match_cues(&det, &cues, 6.5);
+        assert_eq!(m.n_after_cue + m.n_elsewhere, det.len());
+        (det.len(), m.n_after_cue, m.n_correct, m.median_latency_s.unwrap(), m.n_elsewhere)
     };
-    let (n, after, correct, lat) = summary(-30.0);
-    assert_eq!((n, after, correct), (52, 36, 28));
-    let median = (lat[17] + lat[18]) / 2.0;
+    let (n, after, correct, median, elsewhere) = summary(-30.0);
+    assert_eq!((n, after, correct, elsewhere), (52, 36, 28, 16));
     assert!((median - 2.21).abs() < 0.005, "median latency {median}");
-    let (n, after, correct, _) = summary(-50.0);
+    let (n, after, correct, _, _) = summary(-50.0);
     assert_eq!((n, after, correct), (34, 25, 20));
 }
