@@ -11,6 +11,7 @@ OPENBLAS_L2_SIZE unset (`env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE python ...
 usage: python bench/bci_mne_baseline.py [MI128.gdf] [--runs N]
 prints one JSON object: {"evaluate_s": min, "evaluate_runs_s": [...], "accuracy": ...}
 """
+import argparse
 import json
 import os
 import sys
@@ -25,10 +26,12 @@ from mne.decoding import CSP  # noqa: E402
 from sklearn.discriminant_analysis import LinearDiscriminantAnalysis  # noqa: E402
 
 mne.set_log_level("ERROR")
-args = [a for a in sys.argv[1:] if not a.startswith("--")]
 here = os.path.dirname(os.path.abspath(__file__))
-gdf = args[0] if args else os.path.join(here, "..", "..", "shared", "data", "eeg", "MI128.gdf")
-runs = int(sys.argv[sys.argv.index("--runs") + 1]) if "--runs" in sys.argv else 7
+ap = argparse.ArgumentParser()
+ap.add_argument("gdf", nargs="?", default=os.path.join(here, "..", "..", "shared", "data", "eeg", "MI128.gdf"))
+ap.add_argument("--runs", type=int, default=7)
+a = ap.parse_args()
+gdf, runs = a.gdf, a.runs
 
 
 def pipeline():

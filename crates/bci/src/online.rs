@@ -285,9 +285,9 @@ impl OnlineDetector {
         let has_baseline = m + 1 >= self.g + self.b;
         for c in 0..nc {
             // oldest to newest: samples n − L + 1 … n
+            let ring = &self.ring[c * l..(c + 1) * l];
             let mut acc = 0.0;
-            for j in 0..l {
-                let v = self.ring[c * l + (slot + 1 + j) % l];
+            for v in ring[slot + 1..].iter().chain(&ring[..=slot]) {
                 acc += v * v;
             }
             let p = acc / l as f64;
@@ -314,8 +314,7 @@ impl OnlineDetector {
         let csp = &self.model.csp;
         for (k, w) in csp.filters.iter().enumerate() {
             let mut acc = 0.0;
-            for j in 0..l {
-                let idx = (slot + 1 + j) % l;
+            for idx in (slot + 1..l).chain(0..=slot) {
                 let mut y = 0.0;
                 for (c, wc) in w.iter().enumerate() {
                     y += wc * self.ring[c * l + idx];
