@@ -113,6 +113,19 @@ pub struct IntentionReference {
     pending: std::collections::VecDeque<Detection>,
     frame: Vec<f64>,
     duration_s: f64,
+    cues: Vec<Cue>,
+}
+
+/// A true cue of the recording (an event of one of the decoder's classes): a label the outputs
+/// set the detections against; the detector never reads it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cue {
+    /// Onset, s.
+    pub onset_s: f64,
+    /// Duration, s (0 if the file gives none).
+    pub duration_s: f64,
+    /// The class code.
+    pub code: u16,
 }
 
 impl IntentionReference {
@@ -148,6 +161,11 @@ impl IntentionReference {
             ));
         }
         let fs_hz = model.fs_hz;
+        let classes = model.lda.classes;
+        let cues = crate::epochs::trials(eeg, &classes, fs_hz)
+            .iter()
+            .map(|t| Cue { onset_s: t.onset_s, duration_s: t.duration_s, code: t.code })
+            .collect();
         let data: Vec<Vec<f64>> = idx.iter().map(|&c| eeg.data[c].clone()).collect();
         let len = data.iter().map(Vec::len).min().unwrap_or(0);
         let c = data.len();
@@ -166,12 +184,29 @@ impl IntentionReference {
             pending: std::collections::VecDeque::with_capacity(cap),
             frame: vec![0.0; c],
             duration_s: len as f64 / fs_hz,
+            cues,
         })
     }
 
     /// The recording's length, s (samples/fs): how long the reference is driven by EEG.
     pub fn duration_s(&self) -> f64 {
         self.duration_s
+    }
+
+    /// The recording's cues of the decoder's classes, in time order (labels for the outputs).
+    pub fn cues(&self) -> &[Cue] {
+        &self.cues
+    }
+
+    /// The code of the cue shown at `t_s` (onset ≤ t < onset + duration), if any.
+    pub fn cue_at(&self, t_s: f64) -> Option<u16> {
+        let k = self.cues.partition_point(|c| c.onset_s <= t_s);
+        k.checked_sub(1).map(|i| self.cues[i]).filter(|c| t_s < c.onset_s + c.duration_s).map(|c| c.code)
+    }
+
+    /// The latest detection at or before the latest time asked about.
+    pub fn last_detection(&self) -> Option<&Detection> {
+        self.detections.last()
     }
 
     /// Detections so far (those at samples ≤ the latest time asked about).

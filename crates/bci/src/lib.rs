@@ -20,6 +20,7 @@
 //! [`intention::IntentionReference`] as its reference source), or convert units (values are the
 //! file's physical values).
 
+pub mod config;
 pub mod csp;
 pub mod edf;
 pub mod epochs;

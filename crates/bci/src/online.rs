@@ -15,6 +15,17 @@ use crate::filter::{Sos, StreamingSos, butter_bandpass};
 use crate::lda::Lda;
 use crate::recording::Recording;
 
+/// Which part of the training recording the decoder is fitted on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Training {
+    /// Every cue of the two classes (the model sees the whole file).
+    All,
+    /// Samples before this time, s (`--train-until`).
+    UntilS(f64),
+    /// The first n trials of the two classes (the span up to the end of the n-th trial's window).
+    FirstTrials(usize),
+}
+
 /// A decoder fitted on training data: causal band-pass, CSP and LDA (spec §10 "Model").
 #[derive(Clone, Debug, PartialEq)]
 pub struct DecoderModel {
@@ -43,19 +54,35 @@ impl DecoderModel {
     /// `None`): causal band-pass from sample 0, epochs of every cue of the two classes whose
     /// window ends by then, CSP and LDA on all of them (no folds).
     pub fn fit(train: &Recording, s: &DecoderSettings, train_until_s: Option<f64>) -> BciResult<DecoderModel> {
+        Self::fit_on(train, s, train_until_s.map_or(Training::All, Training::UntilS))
+    }
+
+    /// Fits on the part of `train` that `training` selects (spec §10 "Model"; for
+    /// [`Training::FirstTrials`] the span ends with the last sample of the n-th trial's window).
+    pub fn fit_on(train: &Recording, s: &DecoderSettings, training: Training) -> BciResult<DecoderModel> {
         let classes = two_classes(&s.classes)?;
         let chans = select_channels(train, s.channels.as_deref())?;
         let fs = train.common_rate_hz(&chans)?;
         let sos = butter_bandpass(s.order, s.band_hz.0, s.band_hz.1, fs)?;
         let len = train.n_samples(chans[0]);
-        let n_tr = match train_until_s {
-            Some(t) if !(t.is_finite() && t > 0.0) => {
+        let w = window_samples(s.window_s, fs);
+        let n_tr = match training {
+            Training::UntilS(t) if !(t.is_finite() && t > 0.0) => {
                 return Err(BciError::setting("--train-until", format!("expected a positive time, found {t}")));
             }
-            Some(t) => (round_half_up(t * fs).max(0) as usize).min(len),
-            None => len,
+            Training::UntilS(t) => (round_half_up(t * fs).max(0) as usize).min(len),
+            Training::All => len,
+            Training::FirstTrials(n) => {
+                let all = trials(train, &classes, fs);
+                if n < 4 || n > all.len() {
+                    return Err(BciError::setting(
+                        "train_trials",
+                        format!("expected 4 to {} (the trials of the two classes), found {n}", all.len()),
+                    ));
+                }
+                ((all[n - 1].cue_sample + w.1).max(0) as usize).min(len)
+            }
         };
-        let w = window_samples(s.window_s, fs);
         let tr: Vec<_> =
             trials(train, &classes, fs).into_iter().filter(|t| t.cue_sample + w.1 <= n_tr as i64).collect();
         for c in classes {

@@ -143,3 +143,44 @@ fn reference_source_ignores_the_future() {
         assert_eq!(bits(r.sample(k as f64 * dt)), full_out[k], "re-asked at step {k}");
     }
 }
+
+#[test]
+fn training_on_the_first_trials_sees_nothing_after_them() {
+    let Some(rec) = mi128() else { return };
+    use exo_bci::online::Training;
+    let model = DecoderModel::fit_on(&rec, &settings(), Training::FirstTrials(20)).unwrap();
+    assert_eq!(model.n_train_trials, 20);
+    let end = model.n_train_samples;
+    // the 20th cue's window ends there: cutting the file there gives the same model
+    let cut = DecoderModel::fit_on(&rec.truncated(end), &settings(), Training::FirstTrials(20)).unwrap();
+    assert_eq!(cut, model);
+    check_detector(&model, &rec, end as f64 / 128.0 + 30.0);
+    assert!(DecoderModel::fit_on(&rec, &settings(), Training::FirstTrials(41)).is_err());
+}
+
+#[test]
+fn a_scenario_spec_builds_the_reference_source() {
+    let Some(shared) = exo_osim::shared_or_skip(module_path!()) else { return };
+    let spec: exo_bci::config::BciSpec = toml::from_str(
+        r#"
+        file = "data/eeg/MI128.gdf"
+        targets = { "0x0306" = 0.3, "0x030C" = 1.4 }
+        train_trials = 20
+        latency_s = 0.25
+        initial_rad = 0.3
+        "#,
+    )
+    .unwrap();
+    let mut r = spec.build(&shared).unwrap();
+    assert_eq!(r.cues().len(), 40);
+    assert_eq!(r.cue_at(11.5), Some(774));
+    assert_eq!(r.cue_at(11.4), None);
+    assert_eq!(r.sample(0.0).q, 0.3);
+    let _ = r.sample(388.0);
+    assert!(!r.detections().is_empty());
+    let m = r.movements()[0];
+    assert_eq!(m.start_s, m.detection.detected_s + 0.25);
+    let bad = exo_bci::config::BciSpec { file: "nope.gdf".into(), ..spec };
+    let e = bad.build(&shared).err().unwrap().to_string();
+    assert!(e.contains("nope.gdf"), "{e}");
+}
