@@ -219,6 +219,28 @@ impl BciSpec {
     }
 }
 
+/// The scenario key of a setting named by its command-line flag (`--band` → `band_hz`); other
+/// names are already keys.
+pub fn scenario_key(setting: &str) -> &str {
+    match setting {
+        "--eeg" => "file",
+        "--train" => "train_file",
+        "--train-until" => "train_until_s",
+        "--classes" => "classes",
+        "--band" => "band_hz",
+        "--order" => "order",
+        "--window" => "window_s",
+        "--csp" => "csp_components",
+        "--shrinkage" => "shrinkage",
+        "--channels" => "channels",
+        "--hop" => "hop_s",
+        "--baseline-len" => "baseline_len_s",
+        "--threshold" => "threshold_pct",
+        "--refractory" => "refractory_s",
+        other => other,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -24,6 +24,14 @@ fn motion_text(coordinate: &str, m: &Motion) -> String {
             file.as_ref().map_or_else(String::new, |f| f.display().to_string())
         ),
         Motion::Constant { value_rad, duration_s } => format!("{coordinate}: held at {value_rad} for {duration_s} s"),
+        Motion::Bci(b) => format!(
+            "{coordinate}: decoded from the EEG of {} ({}-{} Hz, CSP {} + LDA), minimum jerk to {} after each detection",
+            b.file.display(),
+            b.band_hz[0],
+            b.band_hz[1],
+            b.csp_components,
+            b.targets.iter().map(|(k, v)| format!("{v} rad for {k}")).collect::<Vec<_>>().join(", ")
+        ),
     }
 }
 

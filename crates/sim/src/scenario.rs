@@ -128,6 +128,12 @@ pub enum Motion {
         #[serde(default = "default_duration_s")]
         duration_s: f64,
     },
+    /// Driven by a brain-computer interface: a recorded EEG streamed through the online
+    /// intention detector, each detection starting a minimum-jerk movement to its class's target
+    /// (exo-bci's `BciSpec`: `file`, `channels`, decoder settings, `train_file` /
+    /// `train_until_s` / `train_trials`, detector settings, `targets`, `latency_s`, ...). The run
+    /// lasts the recording unless `loop.duration_s` is set.
+    Bci(exo_bci::config::BciSpec),
 }
 
 fn default_end_rad() -> f64 {
@@ -628,6 +634,11 @@ impl Scenario {
                         return bad(&key("value_rad"), format!("expected a finite value, found {value_rad}"));
                     }
                 }
+                Motion::Bci(b) => {
+                    if let Err(e) = b.validate() {
+                        return Err(bci_error(file, &key(""), e));
+                    }
+                }
             }
         }
         let l = &self.loop_;
@@ -764,6 +775,12 @@ impl Scenario {
                     *column = Some(t.coordinate.clone());
                 }
             }
+            if let Motion::Bci(b) = &mut t.motion {
+                b.file = absolute(&b.file);
+                if let Some(f) = &mut b.train_file {
+                    *f = absolute(f);
+                }
+            }
             t.kp.get_or_insert(self.loop_.kp);
             t.kv.get_or_insert(self.loop_.kv);
         }
@@ -809,6 +826,15 @@ impl Scenario {
                         })?;
                         let t = table.column_values("time").unwrap_or_default();
                         t.last().copied().unwrap_or(0.0) - t.first().copied().unwrap_or(0.0)
+                    }
+                    Motion::Bci(b) => {
+                        let key =
+                            if self.reference.len() > 1 { format!("reference[{i}].") } else { "reference.".into() };
+                        let path = if b.file.is_absolute() { b.file.clone() } else { base.join(&b.file) };
+                        let rec = exo_bci::read_recording(&path).map_err(|e| bci_error(file, &key, e))?;
+                        let n = rec.data.first().map_or(0, Vec::len);
+                        let fs = rec.channels.first().map_or(1.0, |c| c.rate_hz);
+                        n as f64 / fs
                     }
                 };
                 longest = longest.max(d);
@@ -892,6 +918,7 @@ impl Scenario {
         };
         let many = self.reference.len() > 1;
         let mut tracked = Vec::with_capacity(self.reference.len());
+        let mut extra_probes = Vec::new();
         for (i, r) in self.reference.iter().enumerate() {
             let key = |k: &str| if many { format!("reference[{i}].{k}") } else { format!("reference.{k}") };
             let coord = model.names.coordinate(&r.coordinate).ok_or_else(|| {
@@ -923,6 +950,12 @@ impl Scenario {
                     let q: Vec<f64> =
                         table.rows.iter().map(|row| if deg { row[qc].to_radians() } else { row[qc] }).collect();
                     Box::new(SplineTrajectory::new(&t, &q).map_err(|e| value(&key("file"), e.to_string()))?)
+                }
+                Motion::Bci(b) => {
+                    let src = crate::bci::BciSource::new(b.build(base).map_err(|e| bci_error(file, &key(""), e))?);
+                    let prefix = if i == 0 { String::new() } else { format!("{}_", r.coordinate) };
+                    extra_probes.extend(crate::bci::bci_probes(&src.tap(), &prefix));
+                    Box::new(src)
                 }
             };
             tracked.push(Tracked {
@@ -972,7 +1005,11 @@ impl Scenario {
         let devices: Vec<Box<dyn Device>> = vec![Box::new(device)];
         let lp = ClosedLoop::new(model, settings, tracked, devices)
             .map_err(|source| ScenarioError::Loop { file: file.into(), source })?;
-        Ok(lp.with_name(&self.name).with_groups(groups).with_reaction_joint(reaction_joint))
+        let mut lp = lp.with_name(&self.name).with_groups(groups).with_reaction_joint(reaction_joint);
+        for p in extra_probes {
+            lp = lp.with_probe(p);
+        }
+        Ok(lp)
     }
 
     fn controller(&self, model_load_kg: f64) -> Box<dyn DeviceController> {
@@ -987,6 +1024,20 @@ impl Scenario {
             ControllerSection::None => Box::new(NoAssistance),
         }
     }
+}
+
+/// A BCI error as a scenario error: a setting is named by its key under `prefix`
+/// (`reference.band_hz`), anything else (a file, the data) under `prefix` + `file`.
+fn bci_error(file: &str, prefix: &str, e: exo_bci::BciError) -> ScenarioError {
+    let key = match &e {
+        exo_bci::BciError::Setting { setting, .. } => format!("{prefix}{}", exo_bci::config::scenario_key(setting)),
+        _ => format!("{prefix}file"),
+    };
+    let message = match e {
+        exo_bci::BciError::Setting { message, .. } => message,
+        other => other.to_string(),
+    };
+    ScenarioError::Value { file: file.into(), key, message }
 }
 
 /// The name of the embedded arm26.
