@@ -29,6 +29,26 @@ enum BciSub {
     Evaluate(EvaluateCmd),
     /// The causal online intention detector, sample by sample.
     Online(OnlineCmd),
+    /// The BCI report of a `kind = "bci"` scenario: ERD maps, the decoder's cross-validated
+    /// accuracy, detection latencies, and the loop run with the suit on and off.
+    Report(ReportCmd),
+}
+
+/// Arguments of `exoloop bci report`.
+#[derive(clap::Args, Debug)]
+struct ReportCmd {
+    /// A scenario whose `[reference]` has `kind = "bci"` (e.g. examples/bci_mi128.toml).
+    #[arg(long)]
+    scenario: PathBuf,
+    /// Output folder: the two runs, figures, bci_summary.json and .md.
+    #[arg(long, default_value = "results/bci")]
+    out: PathBuf,
+    /// Folds of the cross-validated evaluation.
+    #[arg(long, default_value_t = 5)]
+    folds: usize,
+    /// Run the loop for this long only, s (default: the whole recording).
+    #[arg(long)]
+    duration: Option<f64>,
 }
 
 /// `A,B`: two numbers.
@@ -178,6 +198,7 @@ pub fn run(cmd: BciCmd) -> CliResult<()> {
         BciSub::Erd(c) => erd(c),
         BciSub::Evaluate(c) => evaluate_cmd(c),
         BciSub::Online(c) => online(c),
+        BciSub::Report(c) => report(c),
     }
 }
 
@@ -302,5 +323,102 @@ fn online(c: OnlineCmd) -> CliResult<()> {
     }
     write_text(&out, &s)?;
     eprintln!("{} detections (decoder fitted on {} trials)", det.len(), model.n_train_trials);
+    Ok(())
+}
+
+fn report(c: ReportCmd) -> CliResult<()> {
+    use exo_sim::scenario::{Motion, Scenario};
+    let file = c.scenario.display().to_string();
+    let scenario = Scenario::read(&c.scenario).map_err(|e| CliError::Input(e.to_string()))?;
+    let base = c.scenario.parent().map(Path::to_path_buf).unwrap_or_default();
+    let (coordinate, spec) = scenario
+        .reference
+        .iter()
+        .find_map(|t| match &t.motion {
+            Motion::Bci(b) => Some((t.coordinate.clone(), b.clone())),
+            _ => None,
+        })
+        .ok_or_else(|| CliError::Input(format!("{file}: no [reference] with kind = \"bci\"")))?;
+    if let Some(d) = c.duration {
+        if !(d > 0.0 && d.is_finite()) {
+            return Err(CliError::Input(format!("--duration: expected a time > 0 s, found {d}")));
+        }
+    }
+    let key = |e: exo_bci::BciError| CliError::Input(format!("{file}: reference: {e}"));
+    let eeg_path = if spec.file.is_absolute() { spec.file.clone() } else { base.join(&spec.file) };
+    let rec = read(&eeg_path)?;
+    let settings = spec.decoder_settings().map_err(key)?;
+    eprintln!("exoloop: cross-validating the decoder ({} folds) ...", c.folds);
+    let evaluation = evaluate(&rec, &settings, c.folds).map_err(bci_err)?;
+    let bands: Vec<(f64, f64)> = (0..12).map(|i| (6.0 + 2.0 * i as f64, 8.0 + 2.0 * i as f64)).collect();
+    let erd = exo_bci::erd::erd_map(
+        &rec,
+        &ErdSettings {
+            classes: evaluation.classes.to_vec(),
+            band_hz: bands[0],
+            order: spec.order,
+            baseline_s: (-1.5, -0.5),
+            span_s: None,
+            channels: spec.channels.clone(),
+        },
+        &bands,
+    )
+    .map_err(bci_err)?;
+    let mut generator = spec.build(&base).map_err(key)?;
+    let end = c.duration.unwrap_or(generator.duration_s()).min(generator.duration_s());
+    generator.sample(end);
+    let cues: Vec<exo_bci::intention::Cue> = generator.cues().to_vec();
+    let cue_pairs: Vec<(f64, u16)> = cues.iter().map(|q| (q.onset_s, q.code)).collect();
+    let detections = exo_bci::online::match_cues(generator.detections(), &cue_pairs, 6.5);
+    let doc = exo_sim::scenario::load_document(&scenario.model.source, &base)
+        .map_err(|message| CliError::Input(format!("{file}: key `model.source`: {message}")))?;
+    let model = exo_msk::Model::from_document(&doc)?;
+    let mut runs = Vec::new();
+    for (label, enabled) in [("assisted", true), ("unassisted", false)] {
+        let mut s = scenario.clone();
+        s.suit.enabled = enabled;
+        s.name = format!("{}_{label}", scenario.name.trim_end_matches("_assisted"));
+        if c.duration.is_some() {
+            s.loop_.duration_s = Some(end);
+        }
+        eprintln!("exoloop: running the loop, suit {} ({end} s of EEG) ...", if enabled { "on" } else { "off" });
+        let mut lp = s.build(&base, Some(model.clone()), &file).map_err(|e| CliError::Input(e.to_string()))?;
+        let r = lp.run().map_err(|e| CliError::Simulation(format!("{file}: {e}")))?;
+        runs.push((label.to_string(), r));
+    }
+    std::fs::create_dir_all(&c.out)
+        .map_err(|e| CliError::Input(format!("--out {}: cannot create the folder: {e}", c.out.display())))?;
+    for (_, r) in &runs {
+        exo_report::write_run(
+            r,
+            &c.out,
+            &[exo_sim::scenario::OutputFormat::Csv, exo_sim::scenario::OutputFormat::Json],
+        )
+        .map_err(|e| CliError::Simulation(format!("writing the outputs: {e}")))?;
+    }
+    let description = format!(
+        "EEG {} ({} channels at {} Hz, {} cues); decoder {}-{} Hz Butterworth order {}, window [{}, {}) s, CSP {} + LDA (shrinkage {:?}); online detector hop {} s, baseline {} s, threshold {} %, refractory {} s; targets {}; scenario {}.",
+        eeg_path.display(),
+        rec.channels.len(),
+        rec.channels.first().map_or(0.0, |c| c.rate_hz),
+        cues.len(),
+        spec.band_hz[0],
+        spec.band_hz[1],
+        spec.order,
+        spec.window_s[0],
+        spec.window_s[1],
+        spec.csp_components,
+        spec.shrinkage,
+        spec.hop_s,
+        spec.baseline_len_s,
+        spec.threshold_pct,
+        spec.refractory_s,
+        spec.targets.iter().map(|(k, v)| format!("{k} → {v} rad")).collect::<Vec<_>>().join(", "),
+        file
+    );
+    let report = exo_report::bci::BciReport { description, erd, evaluation, detections, cues, runs, coordinate };
+    exo_report::bci::write_bci_report(&report, &c.out).map_err(|e| CliError::Simulation(format!("report: {e}")))?;
+    print!("{}", exo_report::bci::bci_summary_markdown(&report));
+    eprintln!("exoloop: BCI report in {}", c.out.display());
     Ok(())
 }

@@ -14,6 +14,7 @@
 //! system font library is used.
 
 mod base64;
+pub mod bci;
 mod describe;
 mod figures;
 mod format;
