@@ -400,3 +400,46 @@ fn bad_input_fails_naming_the_flag_or_file_and_writes_nothing() {
     assert!(!ok && err.contains("cut.gdf") && err.contains("data records"), "{err}");
     assert!(!out.exists());
 }
+
+#[test]
+fn bci_report_runs_the_scenario_with_the_suit_on_and_off() {
+    let Some(g) = mi128() else { return };
+    let d = dir("report");
+    let scenario = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/bci_mi128.toml"))
+        .unwrap()
+        .replace("../../shared/data/eeg/MI128.gdf", s(&g));
+    let sc = d.join("bci.toml");
+    std::fs::write(&sc, scenario).unwrap();
+    let out = d.join("out");
+    let (ok, md, err) = run(&["bci", "report", "--scenario", s(&sc), "--out", s(&out), "--duration", "15"]);
+    assert!(ok, "{err}");
+    assert!(md.contains("accuracy 87.5 %"), "{md}");
+    for f in [
+        "bci_erd_maps.png",
+        "bci_erd_maps.svg",
+        "bci_decoder.png",
+        "bci_loop.png",
+        "bci_summary.json",
+        "bci_summary.md",
+        "bci_mi128_assisted.csv",
+        "bci_mi128_unassisted.csv",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("bci_summary.json")).unwrap()).unwrap();
+    assert_eq!(v["accuracy"], 0.875);
+    assert_eq!(v["chance_upper_95"], 0.625);
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    assert!(runs[0]["tracking_rms_rad"].as_f64().unwrap() < 2e-3);
+    let t = exo_osim::read_table(&out.join("bci_mi128_assisted.csv")).unwrap();
+    for c in ["q_ref", "r_elbow_flex", "bci_erd_pct", "bci_class", "bci_decision", "bci_detections", "bci_cue"] {
+        assert!(t.column(c).is_some(), "no column {c}");
+    }
+    // not a BCI scenario
+    let plain = d.join("plain.toml");
+    std::fs::write(&plain, "name = \"x\"\n").unwrap();
+    let (ok, _, err) = run(&["bci", "report", "--scenario", s(&plain), "--out", s(&d.join("o2"))]);
+    assert!(!ok && err.contains("kind = \"bci\""), "{err}");
+    assert!(!d.join("o2").exists());
+}
