@@ -405,9 +405,10 @@ fn bad_input_fails_naming_the_flag_or_file_and_writes_nothing() {
 fn bci_report_runs_the_scenario_with_the_suit_on_and_off() {
     let Some(g) = mi128() else { return };
     let d = dir("report");
-    let scenario = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/bci_mi128.toml"))
-        .unwrap()
-        .replace("../../shared/data/eeg/MI128.gdf", s(&g));
+    let scenario =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/bci_mi128.toml"))
+            .unwrap()
+            .replace("../../shared/data/eeg/MI128.gdf", s(&g));
     let sc = d.join("bci.toml");
     std::fs::write(&sc, scenario).unwrap();
     let out = d.join("out");
@@ -426,7 +427,8 @@ fn bci_report_runs_the_scenario_with_the_suit_on_and_off() {
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("bci_summary.json")).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bci_summary.json")).unwrap()).unwrap();
     assert_eq!(v["accuracy"], 0.875);
     assert_eq!(v["chance_upper_95"], 0.625);
     let runs = v["runs"].as_array().unwrap();

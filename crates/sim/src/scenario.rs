@@ -133,7 +133,7 @@ pub enum Motion {
     /// (exo-bci's `BciSpec`: `file`, `channels`, decoder settings, `train_file` /
     /// `train_until_s` / `train_trials`, detector settings, `targets`, `latency_s`, ...). The run
     /// lasts the recording unless `loop.duration_s` is set.
-    Bci(exo_bci::config::BciSpec),
+    Bci(Box<exo_bci::config::BciSpec>),
 }
 
 fn default_end_rad() -> f64 {
